@@ -1,0 +1,184 @@
+// PCD reading and writing through PCL, converted to cpatch's own cloud type.
+#include "cpatch/pcl/pcd_io.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/console/print.h>
+#include <pcl/io/pcd_io.h>
+
+namespace cpatch {
+namespace {
+
+/// Silences PCL's console for the lifetime of the guard: the library never prints.
+class QuietPcl {
+ public:
+  QuietPcl() : previous_(pcl::console::getVerbosityLevel()) { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }
+  ~QuietPcl() { pcl::console::setVerbosityLevel(previous_); }
+  QuietPcl(const QuietPcl&) = delete;
+  QuietPcl& operator=(const QuietPcl&) = delete;
+
+ private:
+  pcl::console::VERBOSITY_LEVEL previous_;
+};
+
+const pcl::PCLPointField* find_field(const pcl::PCLPointCloud2& c, const char* name) {
+  for (const auto& f : c.fields) {
+    if (f.name == name) return &f;
+  }
+  return nullptr;
+}
+
+/// Reads field `f` of point `i` as double, whatever its stored type.
+double read_scalar(const pcl::PCLPointCloud2& c, const pcl::PCLPointField& f, std::size_t i) {
+  const std::uint8_t* p = c.data.data() + i * c.point_step + f.offset;
+  switch (f.datatype) {
+    case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
+    case pcl::PCLPointField::UINT32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
+    case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
+    case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
+    case pcl::PCLPointField::UINT8: return *p;
+    case pcl::PCLPointField::INT8: return static_cast<std::int8_t>(*p);
+    default: return std::numeric_limits<double>::quiet_NaN();
+  }
+}
+
+bool field_fits(const pcl::PCLPointCloud2& c, const pcl::PCLPointField& f, std::size_t bytes) {
+  return f.offset + bytes <= c.point_step;
+}
+
+}  // namespace
+
+const char* to_string(PcdStatus s) {
+  switch (s) {
+    case PcdStatus::kOk: return "ok";
+    case PcdStatus::kFileNotFound: return "file_not_found";
+    case PcdStatus::kMalformed: return "malformed";
+    case PcdStatus::kMissingXyz: return "missing_xyz";
+    case PcdStatus::kNotOrganized: return "not_organized";
+    case PcdStatus::kWriteFailed: return "write_failed";
+  }
+  return "unknown";
+}
+
+PcdReadResult read_pcd(const std::string& path, const PcdReadOptions& options) {
+  PcdReadResult r;
+  auto fail = [&](PcdStatus s, const std::string& why) {
+    r.status = s;
+    r.message = path + ": " + why;
+    r.cloud = OrganizedCloud{};
+    return r;
+  };
+  if (!std::ifstream(path).good()) return fail(PcdStatus::kFileNotFound, "cannot open file");
+
+  pcl::PCLPointCloud2 blob;
+  {
+    QuietPcl quiet;
+    pcl::PCDReader reader;
+    int code = -1;
+    try {
+      code = reader.read(path, blob);
+    } catch (const std::exception& e) {
+      return fail(PcdStatus::kMalformed, std::string("not a readable PCD file (") + e.what() + ")");
+    }
+    if (code < 0) return fail(PcdStatus::kMalformed, "not a readable PCD file (PCL reader code " + std::to_string(code) + ")");
+  }
+  const std::size_t n = static_cast<std::size_t>(blob.width) * blob.height;
+  if (blob.data.size() < n * blob.point_step) return fail(PcdStatus::kMalformed, "data section is shorter than the header says");
+  const auto* fx = find_field(blob, "x");
+  const auto* fy = find_field(blob, "y");
+  const auto* fz = find_field(blob, "z");
+  if (!fx || !fy || !fz) return fail(PcdStatus::kMissingXyz, "no x, y, z fields");
+  for (const auto* f : {fx, fy, fz}) {
+    if (!field_fits(blob, *f, 4)) return fail(PcdStatus::kMalformed, "field " + f->name + " lies outside the point");
+  }
+  if (options.require_organized && blob.height <= 1) {
+    return fail(PcdStatus::kNotOrganized, "cloud is not organized (height " + std::to_string(blob.height) +
+                                              ", width " + std::to_string(blob.width) + "); an organized grid is required");
+  }
+
+  OrganizedCloud& c = r.cloud;
+  c.width = static_cast<int>(blob.width);
+  c.height = static_cast<int>(blob.height);
+  c.points.resize(n);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3f p(float(read_scalar(blob, *fx, i)), float(read_scalar(blob, *fy, i)), float(read_scalar(blob, *fz, i)));
+    c.points[i] = p.allFinite() ? p : Vec3f::Constant(nan);
+  }
+  const pcl::PCLPointField* fc = find_field(blob, "rgb");
+  if (!fc) fc = find_field(blob, "rgba");
+  if (options.read_colors && fc && field_fits(blob, *fc, 4)) {
+    c.colors.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      std::uint32_t v;
+      std::memcpy(&v, blob.data.data() + i * blob.point_step + fc->offset, 4);
+      c.colors[i] = {std::uint8_t((v >> 16) & 0xff), std::uint8_t((v >> 8) & 0xff), std::uint8_t(v & 0xff)};
+    }
+  }
+  const auto* fl = find_field(blob, "label");
+  if (options.read_labels && fl && field_fits(blob, *fl, 1)) {
+    c.labels.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double v = read_scalar(blob, *fl, i);
+      c.labels[i] = std::isfinite(v) && v >= 0 ? static_cast<std::uint32_t>(v) : 0u;
+    }
+  }
+  return r;
+}
+
+PcdWriteResult write_pcd(const std::string& path, const OrganizedCloud& cloud) {
+  PcdWriteResult r;
+  std::string why;
+  if (!cloud.validate(&why)) {
+    r.status = PcdStatus::kWriteFailed;
+    r.message = path + ": " + why;
+    return r;
+  }
+  pcl::PCLPointCloud2 blob;
+  blob.width = static_cast<std::uint32_t>(cloud.width);
+  blob.height = static_cast<std::uint32_t>(cloud.height);
+  blob.is_dense = false;
+  auto add_field = [&](const char* name, std::uint8_t type) {
+    pcl::PCLPointField f;
+    f.name = name;
+    f.offset = blob.point_step;
+    f.datatype = type;
+    f.count = 1;
+    blob.fields.push_back(f);
+    blob.point_step += 4;
+  };
+  add_field("x", pcl::PCLPointField::FLOAT32);
+  add_field("y", pcl::PCLPointField::FLOAT32);
+  add_field("z", pcl::PCLPointField::FLOAT32);
+  if (cloud.has_colors()) add_field("rgb", pcl::PCLPointField::FLOAT32);
+  if (cloud.has_labels()) add_field("label", pcl::PCLPointField::UINT32);
+  blob.row_step = blob.point_step * blob.width;
+  blob.data.resize(static_cast<std::size_t>(blob.row_step) * blob.height);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    std::uint8_t* p = blob.data.data() + i * blob.point_step;
+    std::memcpy(p, cloud.points[i].data(), 12);
+    std::size_t off = 12;
+    if (cloud.has_colors()) {
+      const auto& c = cloud.colors[i];
+      const std::uint32_t v = (std::uint32_t(c[0]) << 16) | (std::uint32_t(c[1]) << 8) | c[2];
+      std::memcpy(p + off, &v, 4);
+      off += 4;
+    }
+    if (cloud.has_labels()) std::memcpy(p + off, &cloud.labels[i], 4);
+  }
+  QuietPcl quiet;
+  pcl::PCDWriter writer;
+  if (writer.writeBinary(path, blob) < 0) {
+    r.status = PcdStatus::kWriteFailed;
+    r.message = path + ": cannot write file";
+  }
+  return r;
+}
+
+}  // namespace cpatch

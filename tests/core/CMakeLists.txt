@@ -1,0 +1,1 @@
+cpatch_add_gtest(core_test SOURCES so3_test.cpp surface_test.cpp bound_test.cpp patch_test.cpp)
