@@ -5,7 +5,7 @@ find_package(PCL 1.10 REQUIRED COMPONENTS common io)
 
 # cpatch::pcl: PCD I/O and adapters between PCL clouds and cpatch types. Its
 # public headers include no PCL header except those under cpatch/pcl/adapters/.
-add_library(cpatch_pcl STATIC pcd_io.cpp)
+add_library(cpatch_pcl STATIC pcd_io.cpp label_pcd.cpp)
 add_library(cpatch::pcl ALIAS cpatch_pcl)
 set_target_properties(cpatch_pcl PROPERTIES EXPORT_NAME pcl POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(cpatch_pcl PUBLIC cpatch::core PRIVATE ${PCL_LIBRARIES})

@@ -10,20 +10,12 @@
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 
+#include "quiet_pcl.hpp"
+
 namespace cpatch {
 namespace {
 
-/// Silences PCL's console for the lifetime of the guard: the library never prints.
-class QuietPcl {
- public:
-  QuietPcl() : previous_(pcl::console::getVerbosityLevel()) { pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS); }
-  ~QuietPcl() { pcl::console::setVerbosityLevel(previous_); }
-  QuietPcl(const QuietPcl&) = delete;
-  QuietPcl& operator=(const QuietPcl&) = delete;
-
- private:
-  pcl::console::VERBOSITY_LEVEL previous_;
-};
+using detail::QuietPcl;
 
 const pcl::PCLPointField* find_field(const pcl::PCLPointCloud2& c, const char* name) {
   for (const auto& f : c.fields) {
