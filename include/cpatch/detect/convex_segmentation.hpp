@@ -46,6 +46,7 @@ struct ConvexSegmentationOptions {
   double concave_tolerance_deg = 30.0;  ///< concave edges with a smaller normal angle are kept, in [0, 90]
   double sanity_angle_deg = 60.0;       ///< convex edges this close to the planes' intersection line are cut, in [0, 90]; 0 = off
   int min_patch_points = 8;             ///< patches with fewer points have no reliable normal (>= 3)
+  double max_patch_curvature = 0.15;    ///< patches with more surface variation straddle a crease: no reliable normal, in (0, 1/3]
   std::size_t min_size = 200;           ///< smaller parts join a neighbour or are dropped (>= 1)
   std::size_t max_size = 0;             ///< larger parts are dropped; 0 = no limit
 
@@ -65,6 +66,8 @@ struct ConvexSegmentationOptions {
     if (!(sanity_angle_deg >= 0 && sanity_angle_deg <= 90))
       return fail("sanity_angle_deg = " + std::to_string(sanity_angle_deg) + ", expected in [0, 90]");
     if (min_patch_points < 3) return fail("min_patch_points = " + std::to_string(min_patch_points) + ", expected >= 3");
+    if (!(max_patch_curvature > 0 && max_patch_curvature <= 1.0 / 3 + 1e-12))
+      return fail("max_patch_curvature = " + std::to_string(max_patch_curvature) + ", expected in (0, 1/3]");
     if (min_size < 1) return fail("min_size = 0, expected >= 1");
     if (max_size != 0 && max_size < min_size)
       return fail("max_size = " + std::to_string(max_size) + ", expected 0 or >= min_size");
@@ -270,7 +273,7 @@ inline void convex_segmentation(const OrganizedView& view, const ConvexSegmentat
     const PrincipalAxes pa = principal_axes(p.moments);
     p.centroid = pa.centroid;
     p.normal = pa.normal().dot(pa.centroid) > 0 ? Vec3d(-pa.normal()) : pa.normal();
-    p.reliable = p.moments.count >= options.min_patch_points;
+    p.reliable = p.moments.count >= options.min_patch_points && pa.curvature() <= options.max_patch_curvature;
   }
   detail::patch_edges(view, ws->components.labels, ws->pixel_patch, link, &ws->keys, &ws->edges);
   const double cos_tol = std::cos(options.concave_tolerance_deg * kPi<double> / 180.0);
