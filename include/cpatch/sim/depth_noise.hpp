@@ -126,36 +126,93 @@ struct DepthNoiseOptions {
   }
 };
 
-/// The grazing-dropout ramp of step 2, with its cosines computed once.
-class GrazingDropout {
+/// Draws the sensor's errors of steps 1-5 for one pixel after another, with
+/// the options' constants worked out once. Deterministic: the same options,
+/// seed and sequence of calls give the same numbers everywhere (random.hpp).
+class DepthNoiseSampler {
  public:
-  explicit GrazingDropout(const DepthNoiseOptions& o)
-      : enabled_(o.grazing_dropout), start_deg_(o.grazing_start_deg), end_deg_(o.grazing_end_deg),
+  DepthNoiseSampler(const DepthNoiseOptions& o, std::uint64_t seed)
+      : o_(o), rng_(seed), fb_(o.model.focal_length_px * o.model.baseline_m),
+        sigma_d_(std::sqrt(std::max(0.0, o.gaussian_disparity_variance_px2()))),
+        inv_step_(o.disparity_step_px > 0.0 ? 1.0 / o.disparity_step_px : 0.0),
+        lateral_(o.lateral_noise ? std::sqrt(o.model.pixel_variance_px2) / o.model.focal_length_px : 0.0),
         cos_start_(std::cos(o.grazing_start_deg * kPi<double> / 180.0)),
-        cos_end_(std::cos(o.grazing_end_deg * kPi<double> / 180.0)) {}
+        cos_end_(std::cos(o.grazing_end_deg * kPi<double> / 180.0)),
+        log_keep_(o.random_dropout_probability > 0.0 && o.random_dropout_probability < 1.0
+                      ? detail::portable_log(1.0 - o.random_dropout_probability)
+                      : 0.0) {
+    draw_gap();
+  }
 
-  /// Probability that a pixel seen at `cos_incidence` = |n . ray| drops out.
-  double probability(double cos_incidence) const {
-    if (!enabled_ || cos_incidence >= cos_start_) return 0.0;
+  /// Step 1 for the next pixel with a surface. The gaps between dropouts
+  /// are drawn from their geometric law (one draw per dropout, not per
+  /// pixel); the pixels are still independent Bernoulli trials.
+  bool random_dropout() {
+    if (o_.random_dropout_probability <= 0.0) return false;
+    if (o_.random_dropout_probability >= 1.0) return true;
+    if (gap_ > 0) {
+      --gap_;
+      return false;
+    }
+    draw_gap();
+    return true;
+  }
+
+  /// Probability of step 2 at `cos_incidence` = |n . ray|.
+  double grazing_probability(double cos_incidence) const {
+    if (!o_.grazing_dropout || cos_incidence >= cos_start_) return 0.0;
     if (cos_incidence <= cos_end_) return 1.0;
     const double angle_deg = std::acos(std::max(0.0, cos_incidence)) * (180.0 / kPi<double>);
-    return std::min(1.0, std::max(0.0, (angle_deg - start_deg_) / (end_deg_ - start_deg_)));
+    const double ramp = (angle_deg - o_.grazing_start_deg) / (o_.grazing_end_deg - o_.grazing_start_deg);
+    return std::min(1.0, std::max(0.0, ramp));
+  }
+  bool grazing_dropout(double cos_incidence) {
+    const double p = grazing_probability(cos_incidence);
+    return p > 0.0 && (p >= 1.0 || rng_.uniform() < p);
+  }
+
+  /// Step 3: given the depth across an edge (NaN: not at an edge), maybe
+  /// mixes *z toward it; true when it did.
+  bool flying(double partner_depth, double* z) {
+    if (!(o_.flying_pixel_probability > 0.0) || !std::isfinite(partner_depth)) return false;
+    if (!(rng_.uniform() < o_.flying_pixel_probability)) return false;
+    *z += rng_.uniform() * (partner_depth - *z);
+    return true;
+  }
+
+  /// Step 4: the reported depth for true depth z > 0 (infinity when the
+  /// noisy disparity is not positive).
+  double measured_depth(double z) {
+    double d = fb_ / z;
+    if (o_.axial_noise) d += sigma_d_ * rng_.normal();
+    if (o_.disparity_step_px > 0.0) d = o_.disparity_step_px * std::nearbyint(d * inv_step_);
+    return d > 0.0 ? fb_ / d : std::numeric_limits<double>::infinity();
+  }
+
+  /// Step 5: lateral offsets [m] of a point at measured depth z.
+  void lateral(double z, double* dx, double* dy) {
+    if (lateral_ == 0.0) {
+      *dx = *dy = 0.0;
+      return;
+    }
+    const double s = lateral_ * z;
+    *dx = s * rng_.normal();
+    *dy = s * rng_.normal();
   }
 
  private:
-  bool enabled_;
-  double start_deg_, end_deg_, cos_start_, cos_end_;
-};
+  void draw_gap() {
+    if (log_keep_ == 0.0) return;
+    // Pixels kept before the next dropout: floor(log U / log(1 - p)), U in (0, 1].
+    const double g = std::floor(detail::portable_log(1.0 - rng_.uniform()) / log_keep_);
+    gap_ = g < 1e15 ? static_cast<std::int64_t>(g) : std::int64_t(1) << 50;
+  }
 
-/// The depth the sensor reports for true depth z > 0 (steps 4 of the file
-/// comment); infinity when the noisy disparity is not positive.
-inline double measured_depth(const DepthNoiseOptions& o, double z, Rng& rng) {
-  const double fb = o.model.focal_length_px * o.model.baseline_m;
-  double d = fb / z;
-  if (o.axial_noise) d += std::sqrt(o.gaussian_disparity_variance_px2()) * rng.normal();
-  if (o.disparity_step_px > 0.0) d = o.disparity_step_px * std::nearbyint(d / o.disparity_step_px);
-  return d > 0.0 ? fb / d : std::numeric_limits<double>::infinity();
-}
+  DepthNoiseOptions o_;
+  Rng rng_;
+  double fb_, sigma_d_, inv_step_, lateral_, cos_start_, cos_end_, log_keep_;
+  std::int64_t gap_ = 0;
+};
 
 /// The clean depth across the largest jump above `edge_min_jump_m` among the
 /// 4-neighbours of pixel (u, v), or NaN when the pixel is not at a depth

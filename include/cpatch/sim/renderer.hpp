@@ -198,8 +198,8 @@ class Renderer {
     if (o.colors) cloud.colors.resize(n); else cloud.colors.clear();
     if (o.labels) cloud.labels.resize(n); else cloud.labels.clear();
     const float nan = std::numeric_limits<float>::quiet_NaN();
-    Rng rng(o.seed);
-    const GrazingDropout grazing(o.noise ? *o.noise : DepthNoiseOptions{});
+    std::optional<DepthNoiseSampler> noise;
+    if (o.noise) noise.emplace(*o.noise, o.seed);
     for (int v = 0; v < K.height; ++v) {
       for (int u = 0; u < K.width; ++u) {
         const std::size_t i = static_cast<std::size_t>(v) * K.width + u;
@@ -208,7 +208,7 @@ class Renderer {
         out->true_depth[i] = p >= 0 ? static_cast<float>(depth_[i]) : nan;
         out->true_labels[i] = label;
         Vec3d point;
-        const PixelState state = p < 0 ? PixelState::kNoHit : measure(o, grazing, K, u, v, rng, &point);
+        const PixelState state = p < 0 ? PixelState::kNoHit : measure(o, noise ? &*noise : nullptr, K, u, v, &point);
         out->states[i] = state;
         const bool returned = state == PixelState::kValid || state == PixelState::kFlying;
         cloud.points[i] = returned ? Vec3f(point.cast<float>()) : Vec3f::Constant(nan);
@@ -219,37 +219,26 @@ class Renderer {
   }
 
   /// The sensor's reading at a pixel whose ray hit a surface.
-  PixelState measure(const RenderOptions& o, const GrazingDropout& grazing, const PinholeIntrinsics& K, int u, int v,
-                     Rng& rng, Vec3d* point) const {
+  PixelState measure(const RenderOptions& o, DepthNoiseSampler* noise, const PinholeIntrinsics& K, int u, int v,
+                     Vec3d* point) const {
     const std::size_t i = static_cast<std::size_t>(v) * K.width + u;
     double z = depth_[i];
-    if (!o.noise) {
+    if (noise == nullptr) {
       if (z < o.min_depth_m || z > o.max_depth_m) return PixelState::kOutOfRange;
       *point = Vec3d(xs_[u] * z, ys_[v] * z, z);
       return PixelState::kValid;
     }
-    const DepthNoiseOptions& nz = *o.noise;
-    if (nz.random_dropout_probability > 0.0 && rng.bernoulli(nz.random_dropout_probability))
-      return PixelState::kDroppedRandom;
-    const double p_graze = grazing.probability(cos_[i]);
-    if (p_graze > 0.0 && rng.bernoulli(p_graze)) return PixelState::kDroppedGrazing;
+    if (noise->random_dropout()) return PixelState::kDroppedRandom;
+    if (noise->grazing_dropout(cos_[i])) return PixelState::kDroppedGrazing;
     PixelState state = PixelState::kValid;
-    if (nz.flying_pixel_probability > 0.0) {
-      const double partner = depth_edge_partner(depth_.data(), K.width, K.height, u, v, nz.edge_min_jump_m);
-      if (std::isfinite(partner) && rng.bernoulli(nz.flying_pixel_probability)) {
-        z += rng.uniform() * (partner - z);
-        state = PixelState::kFlying;
-      }
-    }
-    const double zm = measured_depth(nz, z, rng);
+    if (o.noise->flying_pixel_probability > 0.0 &&
+        noise->flying(depth_edge_partner(depth_.data(), K.width, K.height, u, v, o.noise->edge_min_jump_m), &z))
+      state = PixelState::kFlying;
+    const double zm = noise->measured_depth(z);
     if (!(zm >= o.min_depth_m && zm <= o.max_depth_m)) return PixelState::kOutOfRange;
-    Vec3d p(xs_[u] * zm, ys_[v] * zm, zm);
-    if (nz.lateral_noise && nz.model.pixel_variance_px2 > 0.0) {
-      const double s = std::sqrt(nz.model.pixel_variance_px2) * zm / nz.model.focal_length_px;
-      p.x() += s * rng.normal();
-      p.y() += s * rng.normal();
-    }
-    *point = p;
+    double dx = 0.0, dy = 0.0;
+    noise->lateral(zm, &dx, &dy);
+    *point = Vec3d(xs_[u] * zm + dx, ys_[v] * zm + dy, zm);
     return state;
   }
 

@@ -78,7 +78,7 @@ inline RigidTransformd orbit_view(const Vec3d& target, const Vec3d& direction, d
                                   double pitch_deg) {
   const Vec3d yawed = rotation_about(Vec3d::UnitZ(), yaw_deg * kPi<double> / 180.0) * direction;
   const Vec3d side = yawed.cross(Vec3d::UnitZ());
-  const Vec3d dir = side.squaredNorm() > 1e-12 ? rotation_about(side, -pitch_deg * kPi<double> / 180.0) * yawed : yawed;
+  const Vec3d dir = side.squaredNorm() > 1e-12 ? rotation_about(side, pitch_deg * kPi<double> / 180.0) * yawed : yawed;
   return look_at(target + distance_m * dir.normalized(), target, Vec3d::UnitZ());
 }
 

@@ -1,0 +1,1 @@
+cpatch_add_benchmark(sim_benchmark SOURCES sim_benchmark.cpp)

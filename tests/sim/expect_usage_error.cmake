@@ -1,0 +1,16 @@
+# Runs TOOL with ARGS ("|"-separated) and requires the usage-error contract of
+# the cpatch tool: exit code 2, nothing on stdout, exactly one line on stderr.
+string(REPLACE "|" ";" args "${ARGS}")
+execute_process(COMMAND "${TOOL}" ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 2)
+  message(FATAL_ERROR "expected exit code 2, got '${rc}' (stderr: ${err})")
+endif()
+if(NOT out STREQUAL "")
+  message(FATAL_ERROR "expected no stdout, got: ${out}")
+endif()
+string(REGEX MATCHALL "\n" newlines "${err}")
+list(LENGTH newlines n)
+if(NOT n EQUAL 1 OR NOT err MATCHES "\n$")
+  message(FATAL_ERROR "expected one line on stderr, got: ${err}")
+endif()
+message(STATUS "stderr: ${err}")
