@@ -27,6 +27,7 @@
 #include "cpatch/cloud/organized_view.hpp"
 #include "cpatch/cloud/point_moments.hpp"
 #include "cpatch/core/span.hpp"
+#include "cpatch/detect/minimal_samples.hpp"
 #include "cpatch/detect/shapes.hpp"
 
 namespace cpatch {
@@ -91,19 +92,6 @@ struct DominantPlaneResult {
 
 namespace detail {
 
-/// Plane through three points, or false when they are (nearly) collinear:
-/// the test is on the sine of the angle between the two edges, so it does
-/// not depend on the size of the triangle.
-inline bool plane_through(const Vec3f& a, const Vec3f& b, const Vec3f& c, Plane3d* out) {
-  const Vec3d e1 = (b - a).cast<double>(), e2 = (c - a).cast<double>();
-  const Vec3d n = e1.cross(e2);
-  const double nn = n.norm();
-  if (!(nn > 1e-2 * e1.norm() * e2.norm())) return false;  // sin(angle) < 0.01
-  out->normal = n / nn;
-  out->offset = -out->normal.dot(a.cast<double>());
-  return true;
-}
-
 /// Least-squares plane of the points of `pts` within the band of `plane`.
 inline bool refine_plane(const std::vector<Vec3f>& pts, const DominantPlaneOptions& o, Plane3d* plane) {
   PointMoments m;
@@ -135,7 +123,9 @@ inline bool ransac_plane(const std::vector<Vec3f>& samples, const std::vector<Ve
   int it = 0;
   for (; it < o.max_iterations && it < needed; ++it) {
     Plane3d h;
-    if (!plane_through(samples[rng.below(n)], samples[rng.below(n)], samples[rng.below(n)], &h)) continue;
+    const Vec3d p0 = samples[rng.below(n)].cast<double>(), p1 = samples[rng.below(n)].cast<double>(),
+                p2 = samples[rng.below(n)].cast<double>();
+    if (!plane_through(p0, p1, p2, &h)) continue;
     const std::size_t c = count_in_band(score, o, h);
     if (c <= best_count) continue;
     best_count = c;

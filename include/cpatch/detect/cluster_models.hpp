@@ -1,0 +1,356 @@
+#pragma once
+/// \file
+/// Method I (paper, Stage II steps 2-4): fast Euclidean clustering of the
+/// organized cloud, then RANSAC model fitting per cluster, valve rings
+/// first, with validation and a least-squares refinement of the winner.
+///
+/// 1. Planes: up to max_planes dominant planes (walls, floor) holding at
+///    least min_plane_fraction of the valid points are removed, so that
+///    what stands on them falls apart into clusters ("clusters supported by
+///    planar surfaces" in the paper).
+/// 2. Clusters: grid_clusters of the rest (depth-dependent step).
+/// 3. Rings, per cluster, repeatedly (several valves may share a cluster
+///    through a pipe): RANSAC of a 3D circle through 3 points, scored with
+///    a sensor-aware distance (the residual split along and across the
+///    viewing ray, each against the tube radius plus its noise); an
+///    algebraic circle of its inliers; a torus fit (model_refinement.hpp)
+///    that moves the circle from the tube's visible front to its centre
+///    circle; the ring tests of ring_validation.hpp (paper step 4,
+///    localised). An arc that passes all tests but coverage is completed
+///    with the points of nearby clusters inside its slab (a bar in front of
+///    a ring cuts it into several clusters), refitted and tested again. A
+///    ring that passes is a valve; its slab is claimed and the search goes on.
+/// 4. Other models, for clusters without a ring: plane, sphere and
+///    cylinder RANSAC; the best inlier fraction wins if it reaches
+///    min_model_fraction, and is refined.
+///
+/// The valve normal points toward the sensor; the centre is the centre of
+/// the ring tube's centre circle, the radius that circle's radius R.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "cpatch/cloud/detail/random.hpp"
+#include "cpatch/cloud/intrinsics_estimation.hpp"
+#include "cpatch/cloud/neighbourhood.hpp"
+#include "cpatch/cloud/organized_view.hpp"
+#include "cpatch/cloud/point_moments.hpp"
+#include "cpatch/detect/detect_status.hpp"
+#include "cpatch/detect/dominant_plane.hpp"
+#include "cpatch/detect/grid_clustering.hpp"
+#include "cpatch/detect/model_refinement.hpp"
+#include "cpatch/detect/ransac.hpp"
+#include "cpatch/detect/ring_validation.hpp"
+
+namespace cpatch {
+
+struct ClusterModelOptions {
+  int max_planes = 4;                   ///< dominant planes removed before clustering, [0, 8]
+  double min_plane_fraction = 0.01;     ///< a plane must hold this fraction of the valid points, (0, 1]
+  DominantPlaneOptions plane{0.01f, 0.012f, 4, 1000, 300, 0.999, 3, 1000, 1};  ///< band: 3 sigma of Kinect depth noise
+  GridClusteringOptions clustering{0.01f, 0.012f, 4, 40, 0};
+
+  double min_radius = 0.03;             ///< ring radius R range [m]
+  double max_radius = 0.30;
+  double min_tube_radius = 0.004;       ///< tube radius a range [m]
+  double max_tube_radius = 0.035;
+  double noise_sigmas = 2.5;            ///< inlier tolerances in sensor standard deviations (> 0)
+  RefinementOptions refinement;         ///< LM settings and the sensor noise constants
+  RansacOptions circle_ransac{1.0, 300, 0.99, 300, 10, 0.3, 1};  ///< threshold is in units of the tolerance
+  double min_inlier_fraction = 0.5;     ///< ring tests (ring_validation.hpp)
+  double max_hole_ratio = 0.3;          ///< a ring's hole is empty enough (ring_validation.hpp) ...
+  double min_see_through = 0.25;        ///< ... or shows this fraction of pixels behind the ring (the wall through the spokes)
+  double min_coverage = 0.65;
+  double min_partial_coverage = 0.25;   ///< arcs with this coverage are completed from nearby clusters (occluded rings)
+  std::size_t min_ring_points = 40;
+  double min_ring_density = 0.3;        ///< ring points over those a whole visible ring of its size would give, [0, 1]
+  double max_plane_contact = 1.0;       ///< ring points next to removed-plane pixels, at most, [0, 1]
+  int max_circles_per_cluster = 4;      ///< ring searches per cluster, [1, 32]
+  std::size_t max_fit_points = 600;     ///< the torus fit uses at most this many points (>= 50)
+
+  bool fit_other_models = true;         ///< plane / sphere / cylinder for clusters without a ring
+  double min_model_fraction = 0.7;      ///< inlier fraction a plane, sphere or cylinder needs, (0, 1]
+
+  bool validate(std::string* why = nullptr) const {
+    auto fail = [&](const std::string& m) {
+      if (why) *why = "ClusterModelOptions." + m;
+      return false;
+    };
+    std::string inner;
+    if (max_planes < 0 || max_planes > 8) return fail("max_planes = " + std::to_string(max_planes) + ", expected in [0, 8]");
+    if (!(min_plane_fraction > 0 && min_plane_fraction <= 1))
+      return fail("min_plane_fraction = " + std::to_string(min_plane_fraction) + ", expected in (0, 1]");
+    if (!plane.validate(&inner)) return fail("plane: " + inner);
+    if (!clustering.validate(&inner)) return fail("clustering: " + inner);
+    if (!(min_radius > 0 && max_radius > min_radius))
+      return fail("min_radius = " + std::to_string(min_radius) + ", max_radius = " + std::to_string(max_radius) +
+                  ", expected 0 < min < max");
+    if (!(min_tube_radius > 0 && max_tube_radius > min_tube_radius && max_tube_radius < max_radius))
+      return fail("tube radius range [" + std::to_string(min_tube_radius) + ", " + std::to_string(max_tube_radius) +
+                  "], expected 0 < min < max < max_radius");
+    if (!(noise_sigmas > 0)) return fail("noise_sigmas = " + std::to_string(noise_sigmas) + ", expected > 0");
+    if (!refinement.validate(&inner)) return fail("refinement: " + inner);
+    if (!circle_ransac.validate(&inner)) return fail("circle_ransac: " + inner);
+    if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1))
+      return fail("min_inlier_fraction = " + std::to_string(min_inlier_fraction) + ", expected in [0, 1]");
+    if (!(max_hole_ratio >= 0)) return fail("max_hole_ratio = " + std::to_string(max_hole_ratio) + ", expected >= 0");
+    if (!(min_see_through >= 0 && min_see_through <= 1))
+      return fail("min_see_through = " + std::to_string(min_see_through) + ", expected in [0, 1]");
+    if (!(min_coverage >= 0 && min_coverage <= 1))
+      return fail("min_coverage = " + std::to_string(min_coverage) + ", expected in [0, 1]");
+    if (!(min_partial_coverage >= 0 && min_partial_coverage <= min_coverage))
+      return fail("min_partial_coverage = " + std::to_string(min_partial_coverage) + ", expected in [0, min_coverage]");
+    if (min_ring_points < 3) return fail("min_ring_points = " + std::to_string(min_ring_points) + ", expected >= 3");
+    if (!(min_ring_density >= 0 && min_ring_density <= 1))
+      return fail("min_ring_density = " + std::to_string(min_ring_density) + ", expected in [0, 1]");
+    if (max_circles_per_cluster < 1 || max_circles_per_cluster > 32)
+      return fail("max_circles_per_cluster = " + std::to_string(max_circles_per_cluster) + ", expected in [1, 32]");
+    if (max_fit_points < 50) return fail("max_fit_points = " + std::to_string(max_fit_points) + ", expected >= 50");
+    if (!(min_model_fraction > 0 && min_model_fraction <= 1))
+      return fail("min_model_fraction = " + std::to_string(min_model_fraction) + ", expected in (0, 1]");
+    return true;
+  }
+};
+
+/// One detected valve wheel.
+struct ValveDetection {
+  Circle3d ring{};                      ///< the tube's centre circle: centre [m], unit normal toward the sensor, radius R [m]
+  double tube_radius = 0;               ///< a [m]
+  std::uint32_t cluster = 0;            ///< index into ClusterModelsResult::clusters
+  std::vector<std::uint32_t> inliers;   ///< grid indices of the ring's points
+  RingStatistics stats;                 ///< the evidence it passed
+  RefinementReport fit;                 ///< the torus fit
+};
+
+enum class ModelType { kNone, kRing, kPlane, kSphere, kCylinder };
+
+inline const char* to_string(ModelType t) {
+  switch (t) {
+    case ModelType::kNone: return "none";
+    case ModelType::kRing: return "ring";
+    case ModelType::kPlane: return "plane";
+    case ModelType::kSphere: return "sphere";
+    case ModelType::kCylinder: return "cylinder";
+  }
+  return "unknown";
+}
+
+/// The model that explains a cluster best.
+struct ClusterModel {
+  ModelType type = ModelType::kNone;
+  std::variant<std::monostate, Circle3d, Plane3d, Sphere3d, Cylinder3d> shape;  ///< ring: the centre circle
+  std::size_t inliers = 0;   ///< cluster points on the model
+  double inlier_fraction = 0;
+  int first_valve = -1;      ///< rings: index of the cluster's first valve in ClusterModelsResult::valves
+};
+
+/// Method I's result.
+struct ClusterModelsResult {
+  DetectStatus status = DetectStatus::kOk;
+  std::string message;
+  std::vector<Plane3d> planes;          ///< removed dominant planes, normals toward the sensor
+  GridClusters clusters;                ///< the clusters of what is left
+  std::vector<ClusterModel> models;     ///< one per cluster
+  std::vector<ValveDetection> valves;   ///< every ring that passed, all clusters
+  bool ok() const { return status == DetectStatus::kOk; }
+};
+
+namespace detail {
+
+/// 3D circle scored by a sensor-aware distance: the residual from the
+/// nearest circle point is split along the viewing ray and across it and
+/// each part is divided by its tolerance; 1 is the inlier threshold.
+struct RayCircleModel : PointModelBase {
+  using Shape = Circle3d;
+  static constexpr int kSampleSize = 3;
+  double min_radius = 0, max_radius = 1e9;
+  double inv_lateral2 = 1, inv_axial2 = 1;  ///< 1 / tolerance^2 across / along the ray
+  bool hypothesis(const std::uint32_t* s, Shape* out) const {
+    return circle_through(p(s[0]), p(s[1]), p(s[2]), out) && out->radius >= min_radius && out->radius <= max_radius;
+  }
+  double distance(const Shape& c, std::size_t i) const {
+    const Vec3d x = p(i);
+    const Vec3d d = x - c.centre;
+    const Vec3d q = d - c.normal.dot(d) * c.normal;
+    const double rho = q.norm();
+    const Vec3d e = rho > 0 ? Vec3d(d - (c.radius / rho) * q) : d;
+    const double range = x.norm();
+    const double along = range > 0 ? e.dot(x) / range : 0.0;
+    const double across2 = std::max(0.0, e.squaredNorm() - along * along);
+    return std::sqrt(across2 * inv_lateral2 + along * along * inv_axial2);
+  }
+};
+
+inline double median_depth(Span<const Vec3f> pts) {
+  std::vector<float> z;
+  z.reserve(std::min<std::size_t>(pts.size(), 257));
+  const std::size_t step = std::max<std::size_t>(1, pts.size() / 256);
+  for (std::size_t i = 0; i < pts.size(); i += step) z.push_back(pts[i].z());
+  std::nth_element(z.begin(), z.begin() + z.size() / 2, z.end());
+  return z[z.size() / 2];
+}
+
+/// sqrt(3) x the spread of the in-plane radius: the half width of a
+/// uniformly filled band, i.e. the tube radius seen face on.
+inline double tube_estimate(Span<const Vec3f> pts, const Circle3d& c) {
+  double sum = 0, sum2 = 0;
+  for (const Vec3f& p : pts) {
+    const double e = c.planar_radius(p.cast<double>()) - c.radius;
+    sum += e;
+    sum2 += e * e;
+  }
+  const double n = double(std::max<std::size_t>(pts.size(), 1));
+  return std::sqrt(3.0 * std::max(0.0, sum2 / n - (sum / n) * (sum / n)));
+}
+
+}  // namespace detail
+
+/// A ring hypothesis and the evidence it was judged on (for tuning: set
+/// ClusterModelsWorkspace::candidates to collect them).
+struct RingCandidate {
+  std::uint32_t cluster = 0;
+  bool completed = false;  ///< false: tested on its cluster (partial coverage allowed); true: after completion
+  bool passed = false;
+  RingFit ring;
+  RingStatistics stats;
+};
+
+/// Buffers reused across frames.
+struct ClusterModelsWorkspace {
+  std::vector<RingCandidate>* candidates = nullptr;  ///< when set, every ring hypothesis tested is appended
+  std::vector<std::uint8_t> mask, plane_search, removed, claimed, flags;
+  std::size_t width = 0;
+  std::vector<Vec3f> points, subset, normals, fit, expanded;
+  std::vector<std::uint32_t> grid, inliers, expanded_grid;
+  std::vector<Vec3f> box_lo, box_hi;  ///< per cluster bounding boxes
+  double focal_px = 525.0;            ///< of the current frame
+  PinholeIntrinsics intrinsics;       ///< of the current frame (given or estimated)
+  const OrganizedView* view = nullptr;  ///< the current frame
+};
+
+namespace detail {
+
+/// Step 1: removes up to max_planes dominant planes from `mask`. Only
+/// background planes go: a plane with more than a tenth of its inlier count
+/// of points clearly behind it (the front plane of a large ring seen close
+/// up, with the wall behind) is kept for the clusters and only excluded from
+/// the further plane search (`search`).
+inline void remove_planes(const OrganizedView& view, const ClusterModelOptions& o, std::size_t valid,
+                          std::vector<std::uint8_t>* mask, std::vector<std::uint8_t>* search, std::vector<Plane3d>* planes) {
+  *search = *mask;
+  for (int k = 0; k < o.max_planes; ++k) {
+    const DominantPlaneResult pl = find_dominant_plane(view, o.plane, *search);
+    if (!pl.ok() || double(pl.inliers) < o.min_plane_fraction * double(valid)) break;
+    const Vec3f n = pl.plane.normal.cast<float>();
+    const float d = float(pl.plane.offset);
+    std::size_t behind = 0;
+    for (std::size_t i = 0; i < view.size(); ++i) {  // every valid point: a removed wall still counts
+      const Vec3f p = view.point(i);
+      behind += n.dot(p) + d < -2.0f * o.plane.band(p.z()) ? 1 : 0;  // false for NaN
+    }
+    const bool background = double(behind) <= 0.1 * double(pl.inliers);
+    if (background) planes->push_back(pl.plane);
+    for (std::size_t i = 0; i < view.size(); ++i) {
+      if (!(*search)[i]) continue;
+      const Vec3f p = view.point(i);
+      if (std::abs(n.dot(p) + d) > o.plane.band(p.z())) continue;
+      (*search)[i] = 0;
+      if (background) (*mask)[i] = 0;
+    }
+  }
+}
+
+/// Copies `idx` of ws->points / ws->grid (by index) to the front, keeping order.
+inline void keep_points(ClusterModelsWorkspace* ws, const std::vector<std::uint8_t>& drop) {
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < ws->points.size(); ++i) {
+    if (drop[i]) continue;
+    ws->points[w] = ws->points[i];
+    ws->grid[w] = ws->grid[i];
+    ++w;
+  }
+  ws->points.resize(w);
+  ws->grid.resize(w);
+}
+
+/// Tolerances of the ring tests at depth z for a ring of tube radius a.
+inline RingTolerances ring_tolerances(const ClusterModelOptions& o, double z, double a, double focal_px) {
+  RingTolerances t;
+  t.focal_px = focal_px;
+  t.noise_sigmas = o.noise_sigmas;
+  t.sensor = o.refinement;
+  const double sa = o.refinement.axial_sigma_per_m2 * z * z, sl = o.refinement.lateral_sigma_per_m * z;
+  t.margin = 0.005 + o.noise_sigmas * sl;
+  t.slab_height = std::max(2.0 * a, 0.02) + o.noise_sigmas * sa;
+  return t;
+}
+
+/// A closed-form circle of a ring's points: the PCA plane, then Kasa's
+/// algebraic circle fit to the points projected on it (in the frame of the
+/// centroid, for conditioning). No start value, so no local minimum: the
+/// start of the torus fit. False for fewer than 5 points or a degenerate fit.
+inline bool algebraic_circle(Span<const Vec3f> pts, Circle3d* out) {
+  if (pts.size() < 5) return false;
+  PointMoments m;
+  for (const Vec3f& p : pts) m.add(p);
+  const PrincipalAxes pa = principal_axes(m);
+  const Vec3d n = pa.normal(), t1 = pa.axes.col(2), t2 = pa.axes.col(1);
+  Mat3d ata = Mat3d::Zero();
+  Vec3d atb = Vec3d::Zero();
+  for (const Vec3f& p : pts) {
+    const Vec3d d = p.cast<double>() - pa.centroid;
+    const double x = d.dot(t1), y = d.dot(t2);
+    const Vec3d row(x, y, 1.0);
+    ata += row * row.transpose();
+    atb -= (x * x + y * y) * row;
+  }
+  const Vec3d def = ata.ldlt().solve(atb);
+  const double cx = -0.5 * def.x(), cy = -0.5 * def.y();
+  const double r2 = cx * cx + cy * cy - def.z();
+  if (!def.allFinite() || !(r2 > 0)) return false;
+  *out = Circle3d{pa.centroid + cx * t1 + cy * t2, n, std::sqrt(r2)};
+  return true;
+}
+
+/// Torus fit on at most max_fit_points of `pts` (a random subset), from
+/// the centre circle `start` and tube radius a0.
+inline RingFit fit_torus_subset(Span<const Vec3f> pts, const Circle3d& start, double a0, const ClusterModelOptions& o,
+                                std::vector<Vec3f>* subset, std::uint64_t seed) {
+  Span<const Vec3f> use = pts;
+  if (pts.size() > o.max_fit_points) {
+    SplitMix64 rng(seed);
+    subset->resize(o.max_fit_points);
+    for (auto& p : *subset) p = pts[rng.below(std::uint32_t(pts.size()))];
+    use = *subset;
+  }
+  RingFit fit = refine_torus(use, start, a0, o.refinement);
+  if (fit.circle.normal.dot(-fit.circle.centre) < 0) fit.circle.normal = -fit.circle.normal;  // toward the sensor
+  return fit;
+}
+
+/// The first torus of a ring's points: the algebraic circle of the points
+/// (about the tube's visible front), the tube radius from their spread
+/// across the rays, and the centre moved back by 0.8 a: the visible half of
+/// a tube lies on average pi/4 a in front of its centre circle.
+inline bool initial_ring(Span<const Vec3f> pts, const ClusterModelOptions& o, std::vector<Vec3f>* subset,
+                         std::uint64_t seed, RingFit* out) {
+  Circle3d front;
+  if (!algebraic_circle(pts, &front)) return false;
+  if (front.normal.dot(-front.centre) < 0) front.normal = -front.normal;
+  const double a0 = std::clamp(lateral_tube_radius(pts, front), o.min_tube_radius, o.max_tube_radius);
+  Circle3d start = front;
+  start.centre -= 0.8 * a0 * front.normal;
+  *out = fit_torus_subset(pts, start, a0, o, subset, seed);
+  return true;
+}
+
+}  // namespace detail
+
+}  // namespace cpatch
+
+#include "cpatch/detect/detail/cluster_models_impl.hpp"

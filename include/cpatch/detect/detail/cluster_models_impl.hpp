@@ -1,0 +1,397 @@
+#pragma once
+// The per-cluster steps of Method I (cluster_models.hpp); not API.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace cpatch {
+namespace detail {
+
+/// The unclaimed points of cluster k into ws->points / ws->grid.
+inline void gather_cluster(const OrganizedView& view, const GridClusters& clusters, std::size_t k,
+                           ClusterModelsWorkspace* ws) {
+  ws->points.clear();
+  ws->grid.clear();
+  for (std::uint32_t i : clusters.cluster(k)) {
+    if (!ws->claimed.empty() && ws->claimed[i]) continue;
+    ws->points.emplace_back(view.point(i));
+    ws->grid.push_back(i);
+  }
+}
+
+inline void cluster_boxes(const OrganizedView& view, const GridClusters& clusters, ClusterModelsWorkspace* ws) {
+  ws->box_lo.assign(clusters.size(), Vec3f::Constant(std::numeric_limits<float>::infinity()));
+  ws->box_hi.assign(clusters.size(), Vec3f::Constant(-std::numeric_limits<float>::infinity()));
+  for (std::size_t k = 0; k < clusters.size(); ++k) {
+    for (std::uint32_t i : clusters.cluster(k)) {
+      const Vec3f p = view.point(i);
+      ws->box_lo[k] = ws->box_lo[k].cwiseMin(p);
+      ws->box_hi[k] = ws->box_hi[k].cwiseMax(p);
+    }
+  }
+}
+
+/// The size ranges and ring tests; `coverage` is min_coverage or
+/// min_partial_coverage. The hole test needs the see-through measurement,
+/// which only the final test has (`final_test`).
+inline bool ring_passes(const ClusterModelOptions& o, const RingFit& ring, const RingStatistics& s, double coverage,
+                        bool final_test = false) {
+  const bool hole = s.hole_ratio <= o.max_hole_ratio || (final_test && s.see_through >= o.min_see_through);
+  return ring.circle.radius >= o.min_radius && ring.circle.radius <= o.max_radius &&
+         ring.tube_radius >= o.min_tube_radius && ring.tube_radius <= o.max_tube_radius &&
+         s.ring_points >= o.min_ring_points && s.density >= o.min_ring_density &&
+         s.inlier_fraction >= o.min_inlier_fraction && s.coverage >= coverage && (!final_test || hole);
+}
+
+/// Unclaimed points of every cluster near `ring` that lie in its slab, into
+/// ws->expanded / ws->expanded_grid.
+inline void gather_slab(const OrganizedView& view, const GridClusters& clusters, const RingFit& ring,
+                        const RingTolerances& tol, ClusterModelsWorkspace* ws) {
+  ws->expanded.clear();
+  ws->expanded_grid.clear();
+  const Circle3d& c = ring.circle;
+  const double outer = c.radius + ring.tube_radius + tol.margin;
+  const double front = std::max(tol.slab_height, c.radius + ring.tube_radius);  // as ring_statistics
+  const float reach = float(outer + front);
+  const Vec3f lo = c.centre.cast<float>() - Vec3f::Constant(reach), hi = c.centre.cast<float>() + Vec3f::Constant(reach);
+  for (std::size_t k = 0; k < clusters.size(); ++k) {
+    if ((ws->box_lo[k].array() > hi.array()).any() || (ws->box_hi[k].array() < lo.array()).any()) continue;
+    for (std::uint32_t i : clusters.cluster(k)) {
+      if (ws->claimed[i]) continue;
+      const Vec3d d = Vec3f(view.point(i)).cast<double>() - c.centre;
+      const double h = c.normal.dot(d);
+      if (h < -tol.slab_height || h > front || (d - h * c.normal).norm() > outer) continue;
+      ws->expanded.emplace_back(view.point(i));
+      ws->expanded_grid.push_back(i);
+    }
+  }
+}
+
+/// Alternates selecting the ring points of `pts` under the current torus
+/// and refitting on them (so spokes, hub and stem stop pulling the fit),
+/// then fixes the tube radius from the silhouette width and refits once
+/// more: with the tube radius fixed, depth noise can no longer trade it
+/// against the centre's position along the axis. False when too few ring
+/// points remain.
+inline bool polish_ring(Span<const Vec3f> pts, const ClusterModelOptions& o, double z, std::uint64_t seed,
+                        ClusterModelsWorkspace* ws, RingFit* ring) {
+  for (int pass = 0; pass < 2; ++pass) {
+    ws->flags.resize(pts.size());
+    ring_statistics(pts, *ring, ring_tolerances(o, z, ring->tube_radius, ws->focal_px), ws->flags.data());
+    ws->fit.clear();
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      if (ws->flags[i] == 1) ws->fit.push_back(pts[i]);
+    }
+    if (ws->fit.size() < o.min_ring_points) return false;
+    const double a = std::clamp(ring->tube_radius, o.min_tube_radius, o.max_tube_radius);
+    *ring = fit_torus_subset(ws->fit, ring->circle, a, o, &ws->subset, seed + std::uint64_t(pass));
+  }
+  const double a = std::clamp(lateral_tube_radius(ws->fit, ring->circle), o.min_tube_radius, o.max_tube_radius);
+  Span<const Vec3f> use = ws->fit;
+  if (ws->fit.size() > o.max_fit_points) {
+    SplitMix64 rng(seed + 7);
+    ws->subset.resize(o.max_fit_points);
+    for (auto& p : ws->subset) p = ws->fit[rng.below(std::uint32_t(ws->fit.size()))];
+    use = ws->subset;
+  }
+  *ring = refine_torus_fixed_tube(use, ring->circle, a, o.refinement);
+  if (ring->circle.normal.dot(-ring->circle.centre) < 0) ring->circle.normal = -ring->circle.normal;
+  return true;
+}
+
+/// Fraction of the ring points (flags 1 of ws->expanded) next to a pixel of
+/// a removed plane: the leftovers of a noisy plane are sparse pixels among
+/// plane pixels, a real ring is a dense band touching the wall only at its edges.
+inline double plane_contact(const ClusterModelsWorkspace& ws) {
+  const std::size_t w = ws.width, n = ws.mask.size();
+  std::size_t ring = 0, touching = 0;
+  for (std::size_t k = 0; k < ws.expanded.size(); ++k) {
+    if (ws.flags[k] != 1) continue;
+    ++ring;
+    const std::size_t i = ws.expanded_grid[k];
+    bool t = false;
+    for (const std::size_t j : {i - 1, i + 1, i - w, i + w}) {
+      if (j < n && ws.removed[j]) t = true;  // unsigned wrap-around gives j >= n
+    }
+    touching += t ? 1 : 0;
+  }
+  return ring ? double(touching) / double(ring) : 0.0;
+}
+
+/// Of the valid pixels whose ray crosses the ring's hole (inside R - a -
+/// margin on the ring's plane), the fraction that see a surface more than
+/// `slab` behind the ring: a valve's hole shows the wall through its spokes,
+/// a sphere, a gauge or a box face does not.
+inline double see_through(const OrganizedView& view, const PinholeIntrinsics& k, const RingFit& ring,
+                          const RingTolerances& tol) {
+  const Circle3d& c = ring.circle;
+  const double hole = c.radius - ring.tube_radius - tol.margin;
+  if (!(hole > 0)) return 0.0;
+  const PixelWindow w = projected_ball_window(k, c.centre.cast<float>(), float(hole));
+  std::size_t behind = 0, seen = 0;
+  for (int v = w.v0; v <= w.v1; ++v) {
+    for (int u = w.u0; u <= w.u1; ++u) {
+      const Vec3d ray((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+      const double den = c.normal.dot(ray);
+      if (std::abs(den) < 1e-9) continue;
+      const Vec3d x = (c.normal.dot(c.centre) / den) * ray;  // the ray meets the ring's plane
+      if ((x - c.centre).squaredNorm() > hole * hole) continue;
+      const std::size_t i = view.index(u, v);
+      if (!view.is_valid(i)) continue;
+      ++seen;
+      behind += c.normal.dot(Vec3f(view.point(i)).cast<double>() - c.centre) < -tol.slab_height ? 1 : 0;
+    }
+  }
+  return seen ? double(behind) / double(seen) : 0.0;
+}
+
+/// Refits `ring` on the ring points of ws->expanded and tests it; on success
+/// appends the valve and claims its slab.
+inline bool complete_ring(const ClusterModelOptions& o, std::uint32_t cluster, double z, std::uint64_t seed,
+                          RingFit ring, ClusterModelsWorkspace* ws, std::vector<ValveDetection>* valves) {
+  if (!polish_ring(ws->expanded, o, z, seed, ws, &ring)) return false;
+  RingStatistics stats = ring_statistics(ws->expanded, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px), ws->flags.data());
+  stats.plane_contact = plane_contact(*ws);
+  stats.see_through = see_through(*ws->view, ws->intrinsics, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px));
+  const bool passed = ring_passes(o, ring, stats, o.min_coverage, true) && stats.plane_contact <= o.max_plane_contact;
+  if (ws->candidates) ws->candidates->push_back({cluster, true, passed, ring, stats});
+  if (!passed) return false;
+  ValveDetection v;
+  v.ring = ring.circle;
+  v.tube_radius = ring.tube_radius;
+  v.cluster = cluster;
+  v.stats = stats;
+  v.fit = ring.report;
+  for (std::size_t i = 0; i < ws->expanded.size(); ++i) {
+    if (ws->flags[i] == 1) v.inliers.push_back(ws->expanded_grid[i]);
+    if (ws->flags[i] != 0) ws->claimed[ws->expanded_grid[i]] = 1;  // the whole slab: ring, spokes, hub
+  }
+  valves->push_back(std::move(v));
+  return true;
+}
+
+/// One ring search on the cluster's remaining points (ws->points, ws->grid):
+/// false when RANSAC finds no circle at all. Appends a valve when a ring
+/// passes; the points it explains leave the cluster either way.
+inline bool search_ring(const OrganizedView& view, const GridClusters& clusters, const ClusterModelOptions& o,
+                        std::uint32_t cluster, int attempt, ClusterModelsWorkspace* ws,
+                        std::vector<ValveDetection>* valves) {
+  const double z = median_depth(ws->points);
+  const double sa = o.refinement.axial_sigma_per_m2 * z * z, sl = o.refinement.lateral_sigma_per_m * z;
+  RayCircleModel m;
+  m.points = ws->points;
+  // RANSAC sees the tube's front, up to a tube radius off the centre circle.
+  m.min_radius = std::max(0.0, o.min_radius - o.max_tube_radius);
+  m.max_radius = o.max_radius + o.max_tube_radius;
+  const double tl = o.max_tube_radius + o.noise_sigmas * sl, ta = o.max_tube_radius + o.noise_sigmas * sa;
+  m.inv_lateral2 = 1.0 / (tl * tl);
+  m.inv_axial2 = 1.0 / (ta * ta);
+  RansacOptions ro = o.circle_ransac;
+  ro.threshold = 1.0;
+  ro.seed = o.circle_ransac.seed + 7919u * cluster + 104729u * std::uint64_t(attempt);
+  const auto r = ransac(m, ro);
+  if (!r.ok()) return false;
+  ransac_inliers(m, r.shape, 1.0, &ws->inliers);
+  ws->fit.resize(ws->inliers.size());
+  for (std::size_t i = 0; i < ws->inliers.size(); ++i) ws->fit[i] = ws->points[ws->inliers[i]];
+  RingFit ring;
+  bool valve = false;
+  if (initial_ring(ws->fit, o, &ws->subset, ro.seed, &ring) && polish_ring(ws->points, o, z, ro.seed + 3, ws, &ring)) {
+    const RingStatistics stats = ring_statistics(ws->points, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px));
+    const bool promising = ring_passes(o, ring, stats, o.min_partial_coverage);
+    if (ws->candidates) ws->candidates->push_back({cluster, false, promising, ring, stats});
+    if (promising) {
+      gather_slab(view, clusters, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px), ws);
+      valve = complete_ring(o, cluster, z, ro.seed + 2, ring, ws, valves);
+    }
+  }
+  // Drop what this search explained: the claimed slab, or the RANSAC inliers.
+  std::vector<std::uint8_t> drop(ws->points.size(), 0);
+  if (valve) {
+    for (std::size_t i = 0; i < ws->points.size(); ++i) drop[i] = ws->claimed[ws->grid[i]];
+  } else {
+    for (std::uint32_t i : ws->inliers) drop[i] = 1;
+  }
+  keep_points(ws, drop);
+  return true;
+}
+
+/// Drops the valves from index `first` on whose centre lies within half a
+/// radius of an earlier valve's (the leftovers of a ring already found make
+/// a weaker second ring), keeping the one with more ring points.
+inline void suppress_duplicates(std::size_t first, std::vector<ValveDetection>* valves) {
+  auto& v = *valves;
+  for (std::size_t i = first; i < v.size();) {
+    bool dup = false;
+    for (std::size_t j = 0; j < v.size() && !dup; ++j) {
+      if (j == i) continue;
+      const double near = 0.5 * std::max(v[i].ring.radius, v[j].ring.radius);
+      if ((v[i].ring.centre - v[j].ring.centre).norm() < near &&
+          (v[j].stats.ring_points > v[i].stats.ring_points || (v[j].stats.ring_points == v[i].stats.ring_points && j < i))) {
+        dup = true;
+      }
+    }
+    if (dup) v.erase(v.begin() + std::ptrdiff_t(i));
+    else ++i;
+  }
+}
+
+/// Unit normal at grid point `i` by PCA over a (2 half + 1)^2 window of
+/// points within `gate` of it (NaN when fewer than 6), toward the sensor.
+inline Vec3f window_normal(const OrganizedView& view, std::size_t i, int half, float gate) {
+  const Pixel px = view.pixel(i);
+  const Vec3f c = view.point(i);
+  PointMoments m;
+  for (int v = std::max(0, px.v - half); v <= std::min(view.height() - 1, px.v + half); ++v) {
+    for (int u = std::max(0, px.u - half); u <= std::min(view.width() - 1, px.u + half); ++u) {
+      const Vec3f p = view.point(u, v);
+      if ((p - c).squaredNorm() <= gate * gate) m.add(p);  // NaN fails
+    }
+  }
+  if (m.count < 6) return Vec3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  Vec3d n = principal_axes(m).normal();
+  if (n.dot(c.cast<double>()) > 0) n = -n;
+  return n.cast<float>();
+}
+
+/// Step 4 for a cluster without a ring: the best of plane, sphere and cylinder.
+inline ClusterModel fit_other_models(const OrganizedView& view, const ClusterModelOptions& o, std::uint32_t cluster,
+                                     ClusterModelsWorkspace* ws) {
+  ClusterModel best;
+  const double z = median_depth(ws->points);
+  const double thr = 0.005 + o.noise_sigmas * o.refinement.axial_sigma_per_m2 * z * z;
+  RansacOptions ro{thr, 200, 0.99, 300, 10, 0.3, o.circle_ransac.seed + 31u * cluster};
+  auto consider = [&](ModelType t, auto shape, double fraction) {
+    if (fraction > best.inlier_fraction) {
+      best.type = t;
+      best.shape = shape;
+      best.inlier_fraction = fraction;
+    }
+  };
+  PlaneModel pm;
+  pm.points = ws->points;
+  if (auto r = ransac(pm, ro); r.ok()) consider(ModelType::kPlane, r.shape, r.inlier_fraction());
+  SphereModel sm;
+  sm.points = ws->points;
+  sm.max_radius = 1.0;
+  if (auto r = ransac(sm, ro); r.ok()) consider(ModelType::kSphere, r.shape, r.inlier_fraction());
+  // Cylinders need normals: a random subset of points gets them.
+  detail::SplitMix64 rng(ro.seed);
+  const std::size_t m = std::min<std::size_t>(ws->points.size(), 200);
+  ws->subset.resize(m);
+  ws->normals.resize(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::uint32_t j = m == ws->points.size() ? std::uint32_t(k) : rng.below(std::uint32_t(ws->points.size()));
+    ws->subset[k] = ws->points[j];
+    ws->normals[k] = window_normal(view, ws->grid[j], 3, float(0.02 + 3 * thr));
+  }
+  CylinderModel cm;
+  cm.points = ws->subset;
+  cm.normals = ws->normals;
+  cm.max_radius = 1.0;
+  if (auto r = ransac(cm, ro); r.ok()) consider(ModelType::kCylinder, r.shape, r.inlier_fraction());
+  if (best.type == ModelType::kNone || best.inlier_fraction < o.min_model_fraction) return ClusterModel{};
+  // Refine the winner on (a subset of) its inliers.
+  std::vector<Vec3f> in;
+  auto dist = [&](const Vec3d& p) {
+    return std::visit([&](const auto& s) -> double {
+      if constexpr (std::is_same_v<std::decay_t<decltype(s)>, std::monostate>) return 1e9;
+      else return s.distance(p);
+    }, best.shape);
+  };
+  for (const Vec3f& p : ws->points) {
+    if (dist(p.cast<double>()) <= thr) in.push_back(p);
+  }
+  if (in.size() > o.max_fit_points) in.resize(o.max_fit_points);
+  if (in.size() >= 5) {
+    if (auto* pl = std::get_if<Plane3d>(&best.shape)) *pl = refine_plane(in, pl->facing(Vec3d::Zero()));
+    if (auto* sp = std::get_if<Sphere3d>(&best.shape)) *sp = refine_sphere(in, *sp, o.refinement);
+    if (auto* cy = std::get_if<Cylinder3d>(&best.shape)) *cy = refine_cylinder(in, *cy, o.refinement);
+  }
+  best.inliers = 0;
+  for (const Vec3f& p : ws->points) best.inliers += dist(p.cast<double>()) <= thr ? 1 : 0;
+  best.inlier_fraction = double(best.inliers) / double(ws->points.size());
+  return best;
+}
+
+}  // namespace detail
+
+/// Method I on one frame; `ws` keeps the buffers between frames.
+inline void detect_cluster_models(const OrganizedView& view, const ClusterModelOptions& options,
+                                  ClusterModelsWorkspace* ws, ClusterModelsResult* out) {
+  out->status = DetectStatus::kOk;
+  out->message.clear();
+  out->planes.clear();
+  out->models.clear();
+  out->valves.clear();
+  out->clusters.reset(view.size());
+  auto fail = [&](DetectStatus s, const std::string& m) {
+    out->status = s;
+    out->message = m;
+  };
+  std::string why;
+  if (!options.validate(&why)) return fail(DetectStatus::kInvalidOptions, why);
+  if (!view.is_organized()) {
+    return fail(DetectStatus::kNotOrganized, "Method I needs an organized cloud, got " + std::to_string(view.width()) +
+                                                 "x" + std::to_string(view.height()));
+  }
+  ws->mask.assign(view.size(), 0);
+  std::size_t valid = 0;
+  for (std::size_t i = 0; i < view.size(); ++i) {
+    ws->mask[i] = view.is_valid(i) ? 1 : 0;
+    valid += ws->mask[i];
+  }
+  if (valid == 0) return fail(DetectStatus::kNoValidPoints, "the cloud has no valid points");
+  detail::remove_planes(view, options, valid, &ws->mask, &ws->plane_search, &out->planes);
+  ws->width = std::size_t(view.width());
+  ws->removed.assign(view.size(), 0);
+  for (std::size_t i = 0; i < view.size(); ++i) ws->removed[i] = view.is_valid(i) && !ws->mask[i];
+  grid_clusters(view, options.clustering, ws->mask, &out->clusters);
+  out->models.resize(out->clusters.size());
+  ws->claimed.assign(view.size(), 0);
+  detail::cluster_boxes(view, out->clusters, ws);
+  if (view.has_intrinsics()) {
+    ws->intrinsics = view.intrinsics();
+  } else {
+    const IntrinsicsEstimate k = estimate_intrinsics(view);
+    ws->intrinsics = k.ok() ? k.intrinsics : PinholeIntrinsics::kinect_vga();
+    ws->intrinsics.width = view.width();
+    ws->intrinsics.height = view.height();
+  }
+  ws->focal_px = ws->intrinsics.fx;
+  ws->view = &view;
+  for (std::size_t k = 0; k < out->clusters.size(); ++k) {
+    const auto cluster = static_cast<std::uint32_t>(k);
+    detail::gather_cluster(view, out->clusters, k, ws);
+    const std::size_t before = out->valves.size();
+    for (int attempt = 0; attempt < options.max_circles_per_cluster && ws->points.size() >= options.min_ring_points;
+         ++attempt) {
+      if (!detail::search_ring(view, out->clusters, options, cluster, attempt, ws, &out->valves)) break;
+    }
+    detail::suppress_duplicates(before, &out->valves);
+    ClusterModel& model = out->models[k];
+    if (out->valves.size() > before) {
+      const ValveDetection& v = out->valves[before];
+      model.type = ModelType::kRing;
+      model.shape = v.ring;
+      model.inliers = v.inliers.size();
+      model.inlier_fraction = double(v.inliers.size()) / double(out->clusters.cluster_size(k));
+      model.first_valve = int(before);
+    } else if (options.fit_other_models) {
+      detail::gather_cluster(view, out->clusters, k, ws);
+      if (ws->points.size() >= 10) model = detail::fit_other_models(view, options, cluster, ws);
+    }
+  }
+}
+
+/// Convenience overload with fresh buffers.
+inline ClusterModelsResult detect_cluster_models(const OrganizedView& view, const ClusterModelOptions& options = {}) {
+  ClusterModelsWorkspace ws;
+  ClusterModelsResult out;
+  detect_cluster_models(view, options, &ws, &out);
+  return out;
+}
+
+}  // namespace cpatch

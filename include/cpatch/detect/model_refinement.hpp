@@ -1,0 +1,360 @@
+#pragma once
+/// \file
+/// Least-squares refinement of the RANSAC winners: geometric (orthogonal
+/// distance) residuals, sensor-noise weighting and a Huber loss, minimised
+/// by a fixed-size Levenberg-Marquardt (no allocation inside the loop).
+///
+/// - torus (valve rings): centre, axis, ring radius R and tube radius a, the
+///   residual |p - nearest point of the centre circle| - a. A circle fitted
+///   to the visible front of a ring tube sits about a tube radius toward the
+///   sensor and underestimates nothing else; the torus removes that bias,
+///   so the centre is the centre of the ring tube's centre circle;
+/// - 3D circle (a = 0), sphere, cylinder; planes by PCA.
+///
+/// Weighting: each residual is divided by its standard deviation under the
+/// sensor model sigma^2 = sigma_l^2 + (sigma_a^2 - sigma_l^2) (g . ray)^2,
+/// where g is the residual's gradient with respect to the point, ray the
+/// viewing direction, sigma_a = axial_sigma_per_m2 z^2 (Kinect-class depth
+/// noise) and sigma_l = lateral_sigma_per_m z (pixel footprint): the
+/// first-order propagation of a ray-aligned point covariance.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include <Eigen/Cholesky>
+
+#include "cpatch/cloud/point_moments.hpp"
+#include "cpatch/core/span.hpp"
+#include "cpatch/core/types.hpp"
+#include "cpatch/detect/shapes.hpp"
+
+namespace cpatch {
+
+enum class RobustLoss { kHuber, kCauchy };
+
+struct RefinementOptions {
+  int max_iterations = 20;            ///< LM iterations (>= 1)
+  RobustLoss loss = RobustLoss::kHuber;  ///< Cauchy ignores gross outliers (mixed and flying pixels) but needs a good start
+  double huber_sigmas = 2.0;          ///< the loss's scale in standard deviations (> 0)
+  double axial_sigma_per_m2 = 0.004;  ///< depth noise sigma_a = this * z^2 [1/m] (> 0)
+  double lateral_sigma_per_m = 0.0006;  ///< lateral noise sigma_l = this * z [m/m] (> 0)
+  double relative_tolerance = 1e-6;   ///< stop when the cost decreases by less than this fraction
+
+  bool validate(std::string* why = nullptr) const {
+    auto fail = [&](const std::string& m) {
+      if (why) *why = "RefinementOptions." + m;
+      return false;
+    };
+    if (max_iterations < 1) return fail("max_iterations = " + std::to_string(max_iterations) + ", expected >= 1");
+    if (!(huber_sigmas > 0)) return fail("huber_sigmas = " + std::to_string(huber_sigmas) + ", expected > 0");
+    if (!(axial_sigma_per_m2 > 0)) return fail("axial_sigma_per_m2 = " + std::to_string(axial_sigma_per_m2) + ", expected > 0");
+    if (!(lateral_sigma_per_m > 0)) return fail("lateral_sigma_per_m = " + std::to_string(lateral_sigma_per_m) + ", expected > 0");
+    if (!(relative_tolerance >= 0)) return fail("relative_tolerance must be >= 0");
+    return true;
+  }
+
+  /// Variance of a residual with point gradient g (unit) at point p.
+  double variance(const Vec3d& p, const Vec3d& g) const {
+    const double z = std::max(p.z(), 1e-3), range = p.norm();
+    const double sa = axial_sigma_per_m2 * z * z, sl = lateral_sigma_per_m * z;
+    const double c = range > 0 ? g.dot(p) / range : 0.0;
+    return sl * sl + (sa * sa - sl * sl) * c * c;
+  }
+};
+
+struct RefinementReport {
+  bool converged = false;
+  int iterations = 0;
+  double rms = 0;  ///< RMS of the unweighted geometric residuals [m]
+};
+
+namespace detail {
+
+/// Two unit vectors completing n to an orthonormal basis.
+inline void tangent_basis(const Vec3d& n, Vec3d* t1, Vec3d* t2) {
+  const Vec3d h = std::abs(n.x()) < 0.9 ? Vec3d::UnitX() : Vec3d::UnitY();
+  *t1 = n.cross(h).normalized();
+  *t2 = n.cross(*t1);
+}
+
+/// IRLS weight and cost of a standardised residual u under the loss with scale k.
+inline double loss_weight(RobustLoss loss, double u, double k) {
+  if (loss == RobustLoss::kCauchy) return 1.0 / (1.0 + (u / k) * (u / k));
+  return std::abs(u) <= k ? 1.0 : k / std::abs(u);
+}
+inline double loss_cost(RobustLoss loss, double u, double k) {
+  if (loss == RobustLoss::kCauchy) return 0.5 * k * k * std::log1p((u / k) * (u / k));
+  const double a = std::abs(u);
+  return a <= k ? 0.5 * u * u : k * (a - 0.5 * k);
+}
+
+/// Torus or circle (with_tube = false) residual of point p: returns the
+/// residual and fills its Jacobian row over (c, n tilt t1 t2, R [, a]) and
+/// the point gradient g.
+template <int N>
+double torus_residual(const Vec3d& p, const Vec3d& c, const Vec3d& n, const Vec3d& t1, const Vec3d& t2, double R,
+                      double a, Eigen::Matrix<double, 1, N>* J, Vec3d* g) {
+  const Vec3d d = p - c;
+  const double h = n.dot(d);
+  const Vec3d q = d - h * n;
+  const double rho = std::max(q.norm(), 1e-12);
+  const double e = rho - R;
+  const double s = std::max(std::sqrt(h * h + e * e), 1e-12);
+  *g = (h * n + (e / rho) * q) / s;
+  const double tilt = h * R / (rho * s);
+  J->template head<3>() = -g->transpose();
+  (*J)(3) = tilt * d.dot(t1);
+  (*J)(4) = tilt * d.dot(t2);
+  (*J)(5) = -e / s;
+  if constexpr (N == 7) (*J)(6) = -1.0;
+  return s - a;
+}
+
+/// Levenberg-Marquardt over a problem with a fixed parameter count N:
+/// `eval(i, &J, &g)` returns residual i with its Jacobian row and point
+/// gradient, `point(i)` the point, `apply(delta)` updates the state.
+template <int N, typename Problem>
+RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const RefinementOptions& o) {
+  using VecN = Eigen::Matrix<double, N, 1>;
+  using MatN = Eigen::Matrix<double, N, N>;
+  RefinementReport rep;
+  auto cost_of = [&](const Problem& pr, MatN* jtj, VecN* jtr) {
+    double cost = 0;
+    if (jtj) jtj->setZero(), jtr->setZero();
+    Eigen::Matrix<double, 1, N> J;
+    Vec3d g;
+    for (std::size_t i = 0; i < count; ++i) {
+      const double r = pr.eval(i, &J, &g);
+      const double sigma = std::sqrt(o.variance(pr.point(i), g));
+      const double u = r / sigma;
+      cost += loss_cost(o.loss, u, o.huber_sigmas);
+      if (jtj) {
+        const double w = loss_weight(o.loss, u, o.huber_sigmas) / (sigma * sigma);
+        jtj->noalias() += w * J.transpose() * J;
+        jtr->noalias() += w * r * J.transpose();
+      }
+    }
+    return cost;
+  };
+  MatN jtj;
+  VecN jtr;
+  double cost = cost_of(*prob, &jtj, &jtr);
+  double lambda = 1e-3;
+  for (rep.iterations = 0; rep.iterations < o.max_iterations; ++rep.iterations) {
+    MatN a = jtj;
+    a.diagonal() += lambda * jtj.diagonal().cwiseMax(1e-12);
+    const VecN delta = a.ldlt().solve(-jtr);
+    if (!delta.allFinite()) break;
+    Problem trial = *prob;
+    trial.apply(delta);
+    MatN tj;
+    VecN tr;
+    const double trial_cost = cost_of(trial, &tj, &tr);
+    if (trial_cost < cost) {
+      const bool small = cost - trial_cost <= o.relative_tolerance * cost;
+      *prob = trial;
+      cost = trial_cost;
+      jtj = tj;
+      jtr = tr;
+      lambda = std::max(lambda * 0.1, 1e-9);
+      if (small) {
+        rep.converged = true;
+        break;
+      }
+    } else {
+      lambda *= 10;
+      if (lambda > 1e8) {
+        rep.converged = true;  // no descent direction left: at a minimum to working precision
+        break;
+      }
+    }
+  }
+  double sum2 = 0;
+  Eigen::Matrix<double, 1, N> J;
+  Vec3d g;
+  for (std::size_t i = 0; i < count; ++i) {
+    const double r = prob->eval(i, &J, &g);
+    sum2 += r * r;
+  }
+  rep.rms = count ? std::sqrt(sum2 / double(count)) : 0.0;
+  return rep;
+}
+
+template <int N>
+struct TorusProblem {
+  Span<const Vec3f> pts;
+  Vec3d c, n, t1, t2;
+  double R, a;
+  Vec3d point(std::size_t i) const { return pts[i].cast<double>(); }
+  double eval(std::size_t i, Eigen::Matrix<double, 1, N>* J, Vec3d* g) const {
+    return torus_residual<N>(point(i), c, n, t1, t2, R, a, J, g);
+  }
+  void apply(const Eigen::Matrix<double, N, 1>& d) {
+    c += d.template head<3>();
+    n = (n + d(3) * t1 + d(4) * t2).normalized();
+    tangent_basis(n, &t1, &t2);
+    R += d(5);
+    if constexpr (N == 7) a += d(6);
+  }
+};
+
+struct SphereProblem {
+  Span<const Vec3f> pts;
+  Vec3d c;
+  double R;
+  Vec3d point(std::size_t i) const { return pts[i].cast<double>(); }
+  double eval(std::size_t i, Eigen::Matrix<double, 1, 4>* J, Vec3d* g) const {
+    const Vec3d d = point(i) - c;
+    const double r = std::max(d.norm(), 1e-12);
+    *g = d / r;
+    J->head<3>() = -g->transpose();
+    (*J)(3) = -1.0;
+    return r - R;
+  }
+  void apply(const Eigen::Matrix<double, 4, 1>& d) {
+    c += d.head<3>();
+    R += d(3);
+  }
+};
+
+struct CylinderProblem {
+  Span<const Vec3f> pts;
+  Vec3d x0, u, t1, t2;
+  double R;
+  Vec3d point(std::size_t i) const { return pts[i].cast<double>(); }
+  double eval(std::size_t i, Eigen::Matrix<double, 1, 5>* J, Vec3d* g) const {
+    const Vec3d d = point(i) - x0;
+    const double along = u.dot(d);
+    const Vec3d q = d - along * u;
+    const double rho = std::max(q.norm(), 1e-12);
+    *g = q / rho;
+    (*J)(0) = -g->dot(t1);
+    (*J)(1) = -g->dot(t2);
+    (*J)(2) = -along * g->dot(t1);
+    (*J)(3) = -along * g->dot(t2);
+    (*J)(4) = -1.0;
+    return rho - R;
+  }
+  void apply(const Eigen::Matrix<double, 5, 1>& d) {
+    x0 += d(0) * t1 + d(1) * t2;
+    u = (u + d(2) * t1 + d(3) * t2).normalized();
+    tangent_basis(u, &t1, &t2);
+    R += d(4);
+  }
+};
+
+}  // namespace detail
+
+/// A ring: the torus whose tube centre circle is `circle`, tube radius `tube`.
+struct RingFit {
+  Circle3d circle{};       ///< centre circle of the tube
+  double tube_radius = 0;  ///< [m]
+  RefinementReport report;
+};
+
+/// Refines a torus from an initial centre circle and tube radius. The
+/// returned normal keeps the initial normal's side.
+inline RingFit refine_torus(Span<const Vec3f> points, const Circle3d& initial, double tube_radius,
+                            const RefinementOptions& o = {}) {
+  detail::TorusProblem<7> pr{points, initial.centre, initial.normal.normalized(), {}, {}, initial.radius, tube_radius};
+  detail::tangent_basis(pr.n, &pr.t1, &pr.t2);
+  RingFit fit;
+  fit.report = detail::levenberg_marquardt<7>(&pr, points.size(), o);
+  fit.circle = {pr.c, pr.n, pr.R};
+  fit.tube_radius = pr.a;
+  return fit;
+}
+
+/// Refines a torus with the tube radius held at `tube_radius` (6 parameters).
+inline RingFit refine_torus_fixed_tube(Span<const Vec3f> points, const Circle3d& initial, double tube_radius,
+                                       const RefinementOptions& o = {}) {
+  detail::TorusProblem<6> pr{points, initial.centre, initial.normal.normalized(), {}, {}, initial.radius, tube_radius};
+  detail::tangent_basis(pr.n, &pr.t1, &pr.t2);
+  RingFit fit;
+  fit.report = detail::levenberg_marquardt<6>(&pr, points.size(), o);
+  fit.circle = {pr.c, pr.n, pr.R};
+  fit.tube_radius = tube_radius;
+  return fit;
+}
+
+/// The tube radius from the points' spread across the viewing ray: each
+/// point's offset from the nearest point of the centre circle, along the
+/// direction across both the ray and the ring, is uniform on [-a, a] for
+/// the visible half of a tube (a tube's silhouette is 2 a wide from any
+/// side), so a = sqrt(3) x its standard deviation. This uses the sensor's
+/// precise lateral coordinates, not its noisy depth.
+inline double lateral_tube_radius(Span<const Vec3f> points, const Circle3d& circle) {
+  // Spread within 12 sectors around the ring, pooled: an error of the circle
+  // shifts each sector's offsets by a constant, which must not count as spread.
+  constexpr int kSectors = 12;
+  double sum[kSectors] = {}, sum2[kSectors] = {}, count[kSectors] = {};
+  Vec3d t1, t2;
+  detail::tangent_basis(circle.normal, &t1, &t2);
+  for (const Vec3f& pf : points) {
+    const Vec3d p = pf.cast<double>();
+    const Vec3d d = p - circle.centre;
+    const Vec3d q = d - circle.normal.dot(d) * circle.normal;
+    const double rho = q.norm();
+    if (!(rho > 0)) continue;
+    const Vec3d nearest = circle.centre + (circle.radius / rho) * q;
+    const Vec3d tangent = circle.normal.cross(q / rho);
+    const Vec3d across = p.normalized().cross(tangent);
+    const double an = across.norm();
+    if (!(an > 0.5)) continue;  // the tube runs within 30 deg of the ray here: no clean silhouette
+    const double e = (p - nearest).dot(across / an);
+    const double ang = std::atan2(q.dot(t2), q.dot(t1)) + kPi<double>;
+    const int k = std::min(kSectors - 1, int(ang / (2 * kPi<double>) * kSectors));
+    sum[k] += e;
+    sum2[k] += e * e;
+    count[k] += 1;
+  }
+  double pooled = 0, dof = 0;
+  for (int k = 0; k < kSectors; ++k) {
+    if (count[k] < 2) continue;
+    pooled += sum2[k] - sum[k] * sum[k] / count[k];
+    dof += count[k] - 1;
+  }
+  return dof > 0 ? std::sqrt(3.0 * pooled / dof) : 0.0;
+}
+
+/// Refines a 3D circle (points on the curve itself).
+inline Circle3d refine_circle(Span<const Vec3f> points, const Circle3d& initial, const RefinementOptions& o = {},
+                              RefinementReport* report = nullptr) {
+  detail::TorusProblem<6> pr{points, initial.centre, initial.normal.normalized(), {}, {}, initial.radius, 0.0};
+  detail::tangent_basis(pr.n, &pr.t1, &pr.t2);
+  const RefinementReport rep = detail::levenberg_marquardt<6>(&pr, points.size(), o);
+  if (report) *report = rep;
+  return {pr.c, pr.n, pr.R};
+}
+
+inline Sphere3d refine_sphere(Span<const Vec3f> points, const Sphere3d& initial, const RefinementOptions& o = {},
+                              RefinementReport* report = nullptr) {
+  detail::SphereProblem pr{points, initial.centre, initial.radius};
+  const RefinementReport rep = detail::levenberg_marquardt<4>(&pr, points.size(), o);
+  if (report) *report = rep;
+  return {pr.c, pr.R};
+}
+
+inline Cylinder3d refine_cylinder(Span<const Vec3f> points, const Cylinder3d& initial, const RefinementOptions& o = {},
+                                  RefinementReport* report = nullptr) {
+  detail::CylinderProblem pr{points, initial.point, initial.axis.normalized(), {}, {}, initial.radius};
+  detail::tangent_basis(pr.u, &pr.t1, &pr.t2);
+  const RefinementReport rep = detail::levenberg_marquardt<5>(&pr, points.size(), o);
+  if (report) *report = rep;
+  return {pr.x0, pr.u, pr.R};
+}
+
+/// Least-squares plane (PCA); the normal keeps the side of `initial`.
+/// Preconditions: points.size() >= 3.
+inline Plane3d refine_plane(Span<const Vec3f> points, const Plane3d& initial) {
+  PointMoments m;
+  for (const Vec3f& p : points) m.add(p);
+  const PrincipalAxes pa = principal_axes(m);
+  Vec3d n = pa.normal();
+  if (n.dot(initial.normal) < 0) n = -n;
+  return {n, -n.dot(pa.centroid)};
+}
+
+}  // namespace cpatch

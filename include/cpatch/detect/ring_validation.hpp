@@ -1,0 +1,137 @@
+#pragma once
+/// \file
+/// Evidence that a fitted ring (torus) is a valve wheel (paper, Stage II
+/// step 4, made local and scale-aware):
+///
+/// - the slab: cluster points from slab_height behind the ring's plane to a
+///   ring radius in front of it, with in-plane radius rho <= R + a + margin
+///   (what the paper's "cluster" is once pipes, walls and stems beyond the
+///   wheel are excluded);
+/// - inlier fraction: slab points on the torus (|residual| <= tolerance)
+///   over all slab points. The paper discards "those that have more
+///   outliers than inliers";
+/// - hole ratio: the areal density of slab points inside the hole
+///   (rho < R - a - margin, projected on the ring's plane) over the density
+///   of ring points on the ring's projected band. The paper keeps circles
+///   whose projected inliers lie "on the circle ring"; a valve's hole holds
+///   only spokes and a hub, while a sphere, a gauge or a box face seen
+///   through a circle fills it. A hole narrower than a fifth of the radius
+///   cannot be looked into and counts as full (infinite ratio);
+/// - coverage: the fraction of 36 angular sectors whose ring-point count is
+///   at least a quarter of the mean, which separates whole rings (even
+///   partly occluded) from pipe elbows and arcs.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+
+#include "cpatch/core/span.hpp"
+#include "cpatch/core/types.hpp"
+#include "cpatch/detect/model_refinement.hpp"
+#include "cpatch/detect/shapes.hpp"
+
+namespace cpatch {
+
+struct RingStatistics {
+  std::size_t slab_points = 0;  ///< points in the ring's layer (|h| <= a + tolerance) within its outer radius
+  std::size_t ring_points = 0;  ///< of those, on the torus
+  std::size_t hole_points = 0;  ///< points inside the hole, from the ring's back up to a ring radius in front
+  double inlier_fraction = 0;   ///< ring_points / slab_points
+  double hole_ratio = 0;        ///< hole density / ring-band density (projected on the ring's plane)
+  double coverage = 0;          ///< fraction of the 36 sectors with ring points
+  double density = 0;           ///< ring_points / the pixels a whole visible ring of this size covers
+  double plane_contact = 0;     ///< fraction of ring points with a removed-plane pixel among their 4 neighbours (Method I)
+  double see_through = 0;       ///< of the valid pixels whose ray crosses the hole, the fraction seeing something behind the ring (Method I)
+};
+
+/// Distance tolerances of the ring tests (see the file comment).
+struct RingTolerances {
+  double noise_sigmas = 2.5;   ///< a ring point's |torus residual| is within this many sensor sigmas ...
+  double residual_floor = 0.003;  ///< ... plus this [m] (model error: tubes are not perfect tori)
+  double margin = 0.01;        ///< radial margin of the slab and the hole [m]
+  double slab_height = 0.05;   ///< |h| of slab points [m]
+  RefinementOptions sensor;    ///< its axial and lateral sigmas give each point's variance
+  double focal_px = 525.0;     ///< focal length, for the expected pixel count of a ring [px]
+};
+
+/// Pixels a whole torus covers seen from the origin: a tube silhouette 2 a
+/// wide along an ellipse of semi-axes R and R cos(theta) (theta the view
+/// angle), at f / z pixels per metre.
+inline double expected_ring_pixels(const RingFit& ring, double focal_px) {
+  const Vec3d c = ring.circle.centre;
+  const double z = std::max(c.z(), 1e-3), range = std::max(c.norm(), 1e-3);
+  const double cos_view = std::abs(ring.circle.normal.dot(c)) / range;
+  const double length = kPi<double> * ring.circle.radius * (1.0 + cos_view);  // ellipse perimeter, approximately
+  const double ppm = focal_px / z;
+  return 2.0 * std::max(ring.tube_radius, 1e-3) * length * ppm * ppm;
+}
+
+/// Torus residual |dist(p, centre circle)| - a.
+inline double torus_residual(const RingFit& ring, const Vec3d& p) { return ring.circle.distance(p) - ring.tube_radius; }
+
+/// Statistics of `points` around `ring`; `is_ring` (optional, points.size()
+/// entries) receives 1 for ring points, 2 for the other points of the region
+/// from slab_height behind to a ring radius in front (spokes, hub, knobs:
+/// what a detection claims), 0 else.
+inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& ring, const RingTolerances& tol,
+                                      std::uint8_t* is_ring = nullptr) {
+  RingStatistics s;
+  const Circle3d& c = ring.circle;
+  const double a = std::max(ring.tube_radius, 0.0);
+  const double outer = c.radius + a + tol.margin, hole = c.radius - a - tol.margin;
+  // What stands in front of the ring plane up to a ring radius counts too:
+  // the cap of a sphere, the face of a gauge (not a bar passing further out).
+  const double front = std::max(tol.slab_height, c.radius + a);
+  const Vec3d t1 = (std::abs(c.normal.x()) < 0.9 ? Vec3d::UnitX() : Vec3d::UnitY()).cross(c.normal).normalized();
+  const Vec3d t2 = c.normal.cross(t1);
+  std::array<std::size_t, 36> sectors{};
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (is_ring) is_ring[i] = 0;
+    const Vec3f& pf = points[i];
+    const Vec3d d = pf.cast<double>() - c.centre;
+    const double h = c.normal.dot(d);
+    if (h < -tol.slab_height || h > front) continue;
+    const Vec3d q = d - h * c.normal;
+    const double rho = q.norm();
+    if (rho > outer) continue;
+    if (is_ring) is_ring[i] = 2;
+    const double dist = std::hypot(h, rho - c.radius);
+    const double e = dist - a;
+    // The residual's gradient: from the nearest point of the centre circle to p.
+    const Vec3d g = dist > 0 ? Vec3d((h * c.normal + (rho > 0 ? (rho - c.radius) / rho : 0.0) * q) / dist) : c.normal;
+    const double tol_i = tol.noise_sigmas * std::sqrt(tol.sensor.variance(pf.cast<double>(), g)) + tol.residual_floor;
+    // The paper's inliers-against-outliers test looks at the ring's own
+    // layer: a stem, a pipe behind or a bar in front are no evidence.
+    const bool in_layer = std::abs(h) <= a + tol_i;
+    if (std::abs(e) <= tol_i) {
+      ++s.slab_points;
+      ++s.ring_points;
+      const double ang = std::atan2(q.dot(t2), q.dot(t1));
+      sectors[std::min<std::size_t>(35, std::size_t((ang + kPi<double>) / (2 * kPi<double>) * 36.0))]++;
+      if (is_ring) is_ring[i] = 1;
+    } else {
+      s.slab_points += in_layer ? 1 : 0;
+      if (rho < hole && h >= -(a + tol_i)) ++s.hole_points;  // behind the ring is seen through the hole
+    }
+  }
+  if (s.slab_points) s.inlier_fraction = double(s.ring_points) / double(s.slab_points);
+  const double band = std::max(a + tol.margin, 1e-6);  // half width of the ring band in projection
+  const double ring_area = 4.0 * kPi<double> * c.radius * band;
+  // A hole too small to look into (a fat torus: a sphere, a pipe's end, a
+  // gauge) counts as full.
+  if (hole < 0.2 * c.radius) {
+    s.hole_ratio = std::numeric_limits<double>::infinity();
+  } else if (s.ring_points) {
+    s.hole_ratio = (double(s.hole_points) / (kPi<double> * hole * hole)) / (double(s.ring_points) / ring_area);
+  }
+  const double need = std::max(1.0, 0.25 * double(s.ring_points) / 36.0);
+  int covered = 0;
+  for (std::size_t n : sectors) covered += double(n) >= need ? 1 : 0;
+  s.coverage = covered / 36.0;
+  s.density = double(s.ring_points) / std::max(1.0, expected_ring_pixels(ring, tol.focal_px));
+  return s;
+}
+
+}  // namespace cpatch
