@@ -61,14 +61,14 @@ struct ClusterModelOptions {
   double max_tube_radius = 0.035;
   double noise_sigmas = 2.5;            ///< inlier tolerances in sensor standard deviations (> 0)
   RefinementOptions refinement;         ///< LM settings and the sensor noise constants
-  RansacOptions circle_ransac{1.0, 300, 0.99, 300, 10, 0.3, 1};  ///< threshold is in units of the tolerance
-  double min_inlier_fraction = 0.5;     ///< ring tests (ring_validation.hpp)
+  RansacOptions circle_ransac{1.0, 150, 0.99, 250, 10, 0.3, 1};  ///< threshold is in units of the tolerance
+  double min_inlier_fraction = 0.7;     ///< ring tests (ring_validation.hpp)
   double max_hole_ratio = 0.3;          ///< a ring's hole is empty enough (ring_validation.hpp) ...
   double min_see_through = 0.25;        ///< ... or shows this fraction of pixels behind the ring (the wall through the spokes)
-  double min_coverage = 0.65;
+  double min_coverage = 0.55;
   double min_partial_coverage = 0.25;   ///< arcs with this coverage are completed from nearby clusters (occluded rings)
   std::size_t min_ring_points = 40;
-  double min_ring_density = 0.3;        ///< ring points over those a whole visible ring of its size would give, [0, 1]
+  double min_ring_density = 0.4;        ///< ring points over those a whole visible ring of its size would give, [0, 1]
   double max_plane_contact = 1.0;       ///< ring points next to removed-plane pixels, at most, [0, 1]
   int max_circles_per_cluster = 4;      ///< ring searches per cluster, [1, 32]
   std::size_t max_fit_points = 600;     ///< the torus fit uses at most this many points (>= 50)
@@ -317,35 +317,35 @@ inline bool algebraic_circle(Span<const Vec3f> pts, Circle3d* out) {
   return true;
 }
 
-/// Torus fit on at most max_fit_points of `pts` (a random subset), from
-/// the centre circle `start` and tube radius a0.
+/// Torus fit on at most `limit` points of `pts` (a random subset), from
+/// the centre circle `start` and tube radius a0, with the tube radius free
+/// or held (`fixed_tube`).
 inline RingFit fit_torus_subset(Span<const Vec3f> pts, const Circle3d& start, double a0, const ClusterModelOptions& o,
-                                std::vector<Vec3f>* subset, std::uint64_t seed) {
+                                std::size_t limit, bool fixed_tube, std::vector<Vec3f>* subset, std::uint64_t seed) {
   Span<const Vec3f> use = pts;
-  if (pts.size() > o.max_fit_points) {
+  if (pts.size() > limit) {
     SplitMix64 rng(seed);
-    subset->resize(o.max_fit_points);
+    subset->resize(limit);
     for (auto& p : *subset) p = pts[rng.below(std::uint32_t(pts.size()))];
     use = *subset;
   }
-  RingFit fit = refine_torus(use, start, a0, o.refinement);
+  RingFit fit = fixed_tube ? refine_torus_fixed_tube(use, start, a0, o.refinement) : refine_torus(use, start, a0, o.refinement);
   if (fit.circle.normal.dot(-fit.circle.centre) < 0) fit.circle.normal = -fit.circle.normal;  // toward the sensor
   return fit;
 }
 
-/// The first torus of a ring's points: the algebraic circle of the points
-/// (about the tube's visible front), the tube radius from their spread
-/// across the rays, and the centre moved back by 0.8 a: the visible half of
-/// a tube lies on average pi/4 a in front of its centre circle.
-inline bool initial_ring(Span<const Vec3f> pts, const ClusterModelOptions& o, std::vector<Vec3f>* subset,
-                         std::uint64_t seed, RingFit* out) {
+/// The first guess of a ring from its points, without a fit: the algebraic
+/// circle of the points (about the tube's visible front), the tube radius
+/// from their spread across the rays, and the centre moved back by 0.8 a:
+/// the visible half of a tube lies on average pi/4 a in front of its centre
+/// circle.
+inline bool initial_ring(Span<const Vec3f> pts, const ClusterModelOptions& o, RingFit* out) {
   Circle3d front;
   if (!algebraic_circle(pts, &front)) return false;
   if (front.normal.dot(-front.centre) < 0) front.normal = -front.normal;
-  const double a0 = std::clamp(lateral_tube_radius(pts, front), o.min_tube_radius, o.max_tube_radius);
-  Circle3d start = front;
-  start.centre -= 0.8 * a0 * front.normal;
-  *out = fit_torus_subset(pts, start, a0, o, subset, seed);
+  out->tube_radius = std::clamp(lateral_tube_radius(pts, front), o.min_tube_radius, o.max_tube_radius);
+  out->circle = front;
+  out->circle.centre -= 0.8 * out->tube_radius * front.normal;
   return true;
 }
 

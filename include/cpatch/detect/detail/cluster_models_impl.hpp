@@ -75,9 +75,9 @@ inline void gather_slab(const OrganizedView& view, const GridClusters& clusters,
 /// more: with the tube radius fixed, depth noise can no longer trade it
 /// against the centre's position along the axis. False when too few ring
 /// points remain.
-inline bool polish_ring(Span<const Vec3f> pts, const ClusterModelOptions& o, double z, std::uint64_t seed,
-                        ClusterModelsWorkspace* ws, RingFit* ring) {
-  for (int pass = 0; pass < 2; ++pass) {
+inline bool polish_ring(Span<const Vec3f> pts, ClusterModelOptions o, double z, std::uint64_t seed,
+                        std::size_t limit, int passes, ClusterModelsWorkspace* ws, RingFit* ring) {
+  for (int pass = 0; pass < passes; ++pass) {
     ws->flags.resize(pts.size());
     ring_statistics(pts, *ring, ring_tolerances(o, z, ring->tube_radius, ws->focal_px), ws->flags.data());
     ws->fit.clear();
@@ -86,18 +86,10 @@ inline bool polish_ring(Span<const Vec3f> pts, const ClusterModelOptions& o, dou
     }
     if (ws->fit.size() < o.min_ring_points) return false;
     const double a = std::clamp(ring->tube_radius, o.min_tube_radius, o.max_tube_radius);
-    *ring = fit_torus_subset(ws->fit, ring->circle, a, o, &ws->subset, seed + std::uint64_t(pass));
+    *ring = fit_torus_subset(ws->fit, ring->circle, a, o, limit, false, &ws->subset, seed + std::uint64_t(pass));
   }
   const double a = std::clamp(lateral_tube_radius(ws->fit, ring->circle), o.min_tube_radius, o.max_tube_radius);
-  Span<const Vec3f> use = ws->fit;
-  if (ws->fit.size() > o.max_fit_points) {
-    SplitMix64 rng(seed + 7);
-    ws->subset.resize(o.max_fit_points);
-    for (auto& p : ws->subset) p = ws->fit[rng.below(std::uint32_t(ws->fit.size()))];
-    use = ws->subset;
-  }
-  *ring = refine_torus_fixed_tube(use, ring->circle, a, o.refinement);
-  if (ring->circle.normal.dot(-ring->circle.centre) < 0) ring->circle.normal = -ring->circle.normal;
+  *ring = fit_torus_subset(ws->fit, ring->circle, a, o, limit, true, &ws->subset, seed + 7);
   return true;
 }
 
@@ -151,7 +143,7 @@ inline double see_through(const OrganizedView& view, const PinholeIntrinsics& k,
 /// appends the valve and claims its slab.
 inline bool complete_ring(const ClusterModelOptions& o, std::uint32_t cluster, double z, std::uint64_t seed,
                           RingFit ring, ClusterModelsWorkspace* ws, std::vector<ValveDetection>* valves) {
-  if (!polish_ring(ws->expanded, o, z, seed, ws, &ring)) return false;
+  if (!polish_ring(ws->expanded, o, z, seed, o.max_fit_points, 2, ws, &ring)) return false;
   RingStatistics stats = ring_statistics(ws->expanded, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px), ws->flags.data());
   stats.plane_contact = plane_contact(*ws);
   stats.see_through = see_through(*ws->view, ws->intrinsics, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px));
@@ -173,8 +165,8 @@ inline bool complete_ring(const ClusterModelOptions& o, std::uint32_t cluster, d
 }
 
 /// One ring search on the cluster's remaining points (ws->points, ws->grid):
-/// false when RANSAC finds no circle at all. Appends a valve when a ring
-/// passes; the points it explains leave the cluster either way.
+/// true when it found a valve (appended to `valves`). The points it
+/// explains leave the cluster either way.
 inline bool search_ring(const OrganizedView& view, const GridClusters& clusters, const ClusterModelOptions& o,
                         std::uint32_t cluster, int attempt, ClusterModelsWorkspace* ws,
                         std::vector<ValveDetection>* valves) {
@@ -192,13 +184,27 @@ inline bool search_ring(const OrganizedView& view, const GridClusters& clusters,
   ro.threshold = 1.0;
   ro.seed = o.circle_ransac.seed + 7919u * cluster + 104729u * std::uint64_t(attempt);
   const auto r = ransac(m, ro);
-  if (!r.ok()) return false;
+  if (!r.ok()) {
+    ws->points.clear();  // nothing circular left in this cluster
+    ws->grid.clear();
+    return false;
+  }
   ransac_inliers(m, r.shape, 1.0, &ws->inliers);
   ws->fit.resize(ws->inliers.size());
   for (std::size_t i = 0; i < ws->inliers.size(); ++i) ws->fit[i] = ws->points[ws->inliers[i]];
   RingFit ring;
   bool valve = false;
-  if (initial_ring(ws->fit, o, &ws->subset, ro.seed, &ring) && polish_ring(ws->points, o, z, ro.seed + 3, ws, &ring)) {
+  // Cheap evidence first, on the guess, then fits on a third of the points:
+  // most hypotheses die before any least squares.
+  auto hopeful = [&](const RingFit& r) {
+    const RingStatistics s = ring_statistics(ws->points, r, ring_tolerances(o, z, r.tube_radius, ws->focal_px));
+    return s.ring_points >= o.min_ring_points && s.coverage >= o.min_partial_coverage &&
+           s.density >= 0.5 * o.min_ring_density;
+  };
+  ClusterModelOptions quick = o;  // the cluster-level test needs a fair fit, not the final one
+  quick.refinement.max_iterations = std::min(o.refinement.max_iterations, 8);
+  if (initial_ring(ws->fit, o, &ring) && hopeful(ring) &&
+      polish_ring(ws->points, quick, z, ro.seed + 3, std::max<std::size_t>(50, o.max_fit_points / 4), 1, ws, &ring)) {
     const RingStatistics stats = ring_statistics(ws->points, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px));
     const bool promising = ring_passes(o, ring, stats, o.min_partial_coverage);
     if (ws->candidates) ws->candidates->push_back({cluster, false, promising, ring, stats});
@@ -366,9 +372,11 @@ inline void detect_cluster_models(const OrganizedView& view, const ClusterModelO
     const auto cluster = static_cast<std::uint32_t>(k);
     detail::gather_cluster(view, out->clusters, k, ws);
     const std::size_t before = out->valves.size();
-    for (int attempt = 0; attempt < options.max_circles_per_cluster && ws->points.size() >= options.min_ring_points;
+    int misses = 0;  // two searches in a row without a valve end the cluster
+    for (int attempt = 0; attempt < options.max_circles_per_cluster && misses < 2 &&
+                          ws->points.size() >= options.min_ring_points;
          ++attempt) {
-      if (!detail::search_ring(view, out->clusters, options, cluster, attempt, ws, &out->valves)) break;
+      misses = detail::search_ring(view, out->clusters, options, cluster, attempt, ws, &out->valves) ? 0 : misses + 1;
     }
     detail::suppress_duplicates(before, &out->valves);
     ClusterModel& model = out->models[k];
