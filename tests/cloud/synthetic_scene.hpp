@@ -295,7 +295,8 @@ inline void add_valve(Scene& scene, const Vec3d& centre, const Vec3d& normal_to_
     const Vec3d dir = std::cos(a) * f.col(0) + std::sin(a) * f.col(1);
     scene.cylinder(centre + 0.5 * ring_radius * dir, dir, spoke_r, 0.5 * ring_radius, label);
   }
-  scene.cylinder(centre, n, 1.8 * tube_radius, 1.2 * tube_radius, label);                          // hub
+  const double hub = std::clamp(0.2 * ring_radius, 0.012, 0.04);  // as real hand wheels (and cpatch::sim)
+  scene.cylinder(centre, n, hub, 1.2 * tube_radius, label);                                       // hub
   scene.cylinder(centre - 0.5 * stem_length * n, n, 0.8 * tube_radius, 0.5 * stem_length, label);  // stem
 }
 

@@ -61,10 +61,11 @@ struct ClusterModelOptions {
   double max_tube_radius = 0.035;
   double noise_sigmas = 2.5;            ///< inlier tolerances in sensor standard deviations (> 0)
   RefinementOptions refinement;         ///< LM settings and the sensor noise constants
-  RansacOptions circle_ransac{1.0, 150, 0.99, 250, 10, 0.3, 1};  ///< threshold is in units of the tolerance
-  double min_inlier_fraction = 0.7;     ///< ring tests (ring_validation.hpp)
-  double max_hole_ratio = 0.3;          ///< a ring's hole is empty enough (ring_validation.hpp) ...
-  double min_see_through = 0.25;        ///< ... or shows this fraction of pixels behind the ring (the wall through the spokes)
+  RansacOptions circle_ransac{1.0, 300, 0.99, 250, 10, 0.3, 0.0, 1};  ///< threshold in units of the tolerance; span set from max_radius
+  double min_inlier_fraction = 0.65;    ///< ring tests (ring_validation.hpp)
+  double max_hole_ratio = 1.0;          ///< a ring's hole is emptier than its ring band (ring_validation.hpp) ...
+  double min_see_through = 0.1;         ///< ... and shows this fraction of pixels behind the ring (the wall through the spokes)
+  double see_through_sigmas = 1.5;      ///< "behind" is more than a + this many depth sigmas behind the ring's plane
   double min_coverage = 0.55;
   double min_partial_coverage = 0.25;   ///< arcs with this coverage are completed from nearby clusters (occluded rings)
   std::size_t min_ring_points = 40;
@@ -101,6 +102,7 @@ struct ClusterModelOptions {
     if (!(max_hole_ratio >= 0)) return fail("max_hole_ratio = " + std::to_string(max_hole_ratio) + ", expected >= 0");
     if (!(min_see_through >= 0 && min_see_through <= 1))
       return fail("min_see_through = " + std::to_string(min_see_through) + ", expected in [0, 1]");
+    if (!(see_through_sigmas >= 0)) return fail("see_through_sigmas = " + std::to_string(see_through_sigmas) + ", expected >= 0");
     if (!(min_coverage >= 0 && min_coverage <= 1))
       return fail("min_coverage = " + std::to_string(min_coverage) + ", expected in [0, 1]");
     if (!(min_partial_coverage >= 0 && min_partial_coverage <= min_coverage))

@@ -8,6 +8,7 @@
 ///     using Shape = ...;                                   // e.g. Circle3d
 ///     static constexpr int kSampleSize = s;                // minimal sample
 ///     std::size_t size() const;                            // points available
+///     Vec3d p(std::size_t i) const;                        // point i (for local sampling)
 ///     bool hypothesis(const std::uint32_t* sample, Shape*) const;  // false: degenerate
 ///     double distance(const Shape&, std::size_t i) const;  // point i to the shape [m]
 ///
@@ -39,6 +40,7 @@ struct RansacOptions {
   std::size_t score_points = 400;     ///< hypotheses are scored on this many random points; 0 = all points
   int pretest_points = 10;            ///< pretest sample size; 0 = no pretest
   double pretest_min_fraction = 0.3;  ///< pretest inlier fraction needed to be scored, in [0, 1]
+  double max_sample_span = 0;         ///< > 0: a sample's other points lie within this of its first [m] (local sampling)
   std::uint64_t seed = 1;
 
   bool validate(std::string* why = nullptr) const {
@@ -52,6 +54,7 @@ struct RansacOptions {
     if (pretest_points < 0) return fail("pretest_points = " + std::to_string(pretest_points) + ", expected >= 0");
     if (!(pretest_min_fraction >= 0 && pretest_min_fraction <= 1))
       return fail("pretest_min_fraction = " + std::to_string(pretest_min_fraction) + ", expected in [0, 1]");
+    if (!(max_sample_span >= 0)) return fail("max_sample_span = " + std::to_string(max_sample_span) + ", expected >= 0");
     return true;
   }
 };
@@ -113,9 +116,15 @@ RansacResult<typename Model::Shape> ransac(const Model& model, const RansacOptio
   for (r.iterations = 0; r.iterations < o.max_iterations && r.iterations < needed; ++r.iterations) {
     for (int k = 0; k < s; ++k) {
       bool fresh;
+      int tries = 0;
       do {
         sample[k] = rng.below(n32);
         fresh = std::find(sample, sample + k, sample[k]) == sample + k;
+        // Local sampling: in a cluster that holds much else besides the
+        // shape, points near each other are far likelier to share it.
+        if (fresh && k > 0 && o.max_sample_span > 0 && ++tries < 32) {
+          fresh = (model.p(sample[k]) - model.p(sample[0])).squaredNorm() <= o.max_sample_span * o.max_sample_span;
+        }
       } while (!fresh);
     }
     Shape h;

@@ -44,6 +44,8 @@ struct RingStatistics {
   double density = 0;           ///< ring_points / the pixels a whole visible ring of this size covers
   double plane_contact = 0;     ///< fraction of ring points with a removed-plane pixel among their 4 neighbours (Method I)
   double see_through = 0;       ///< of the valid pixels whose ray crosses the hole, the fraction seeing something behind the ring (Method I)
+  std::array<std::uint32_t, 36> sectors{};  ///< ring points per 10 degree sector about the normal (from t1 of tangent_basis)
+  int occluded_sectors = 0;     ///< uncovered sectors hidden behind something nearer (Method I; not counted against coverage)
 };
 
 /// Distance tolerances of the ring tests (see the file comment).
@@ -68,6 +70,14 @@ inline double expected_ring_pixels(const RingFit& ring, double focal_px) {
   return 2.0 * std::max(ring.tube_radius, 1e-3) * length * ppm * ppm;
 }
 
+/// Sectors holding at least a quarter of the mean sector count.
+inline int covered_sectors(const RingStatistics& s) {
+  const double need = std::max(1.0, 0.25 * double(s.ring_points) / 36.0);
+  int covered = 0;
+  for (std::uint32_t n : s.sectors) covered += double(n) >= need ? 1 : 0;
+  return covered;
+}
+
 /// Torus residual |dist(p, centre circle)| - a.
 inline double torus_residual(const RingFit& ring, const Vec3d& p) { return ring.circle.distance(p) - ring.tube_radius; }
 
@@ -84,9 +94,9 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
   // What stands in front of the ring plane up to a ring radius counts too:
   // the cap of a sphere, the face of a gauge (not a bar passing further out).
   const double front = std::max(tol.slab_height, c.radius + a);
-  const Vec3d t1 = (std::abs(c.normal.x()) < 0.9 ? Vec3d::UnitX() : Vec3d::UnitY()).cross(c.normal).normalized();
-  const Vec3d t2 = c.normal.cross(t1);
-  std::array<std::size_t, 36> sectors{};
+  Vec3d t1, t2;
+  detail::tangent_basis(c.normal, &t1, &t2);
+  auto& sectors = s.sectors;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (is_ring) is_ring[i] = 0;
     const Vec3f& pf = points[i];
@@ -126,10 +136,7 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
   } else if (s.ring_points) {
     s.hole_ratio = (double(s.hole_points) / (kPi<double> * hole * hole)) / (double(s.ring_points) / ring_area);
   }
-  const double need = std::max(1.0, 0.25 * double(s.ring_points) / 36.0);
-  int covered = 0;
-  for (std::size_t n : sectors) covered += double(n) >= need ? 1 : 0;
-  s.coverage = covered / 36.0;
+  s.coverage = double(covered_sectors(s)) / 36.0;
   s.density = double(s.ring_points) / std::max(1.0, expected_ring_pixels(ring, tol.focal_px));
   return s;
 }

@@ -38,7 +38,7 @@ inline void cluster_boxes(const OrganizedView& view, const GridClusters& cluster
 /// which only the final test has (`final_test`).
 inline bool ring_passes(const ClusterModelOptions& o, const RingFit& ring, const RingStatistics& s, double coverage,
                         bool final_test = false) {
-  const bool hole = s.hole_ratio <= o.max_hole_ratio || (final_test && s.see_through >= o.min_see_through);
+  const bool hole = s.hole_ratio <= o.max_hole_ratio && (!final_test || s.see_through >= o.min_see_through);
   return ring.circle.radius >= o.min_radius && ring.circle.radius <= o.max_radius &&
          ring.tube_radius >= o.min_tube_radius && ring.tube_radius <= o.max_tube_radius &&
          s.ring_points >= o.min_ring_points && s.density >= o.min_ring_density &&
@@ -114,10 +114,10 @@ inline double plane_contact(const ClusterModelsWorkspace& ws) {
 
 /// Of the valid pixels whose ray crosses the ring's hole (inside R - a -
 /// margin on the ring's plane), the fraction that see a surface more than
-/// `slab` behind the ring: a valve's hole shows the wall through its spokes,
-/// a sphere, a gauge or a box face does not.
+/// `behind` behind the ring's plane: a valve's hole shows the wall through
+/// its spokes, a sphere, a gauge or a box face does not.
 inline double see_through(const OrganizedView& view, const PinholeIntrinsics& k, const RingFit& ring,
-                          const RingTolerances& tol) {
+                          const RingTolerances& tol, double behind_m) {
   const Circle3d& c = ring.circle;
   const double hole = c.radius - ring.tube_radius - tol.margin;
   if (!(hole > 0)) return 0.0;
@@ -133,10 +133,40 @@ inline double see_through(const OrganizedView& view, const PinholeIntrinsics& k,
       const std::size_t i = view.index(u, v);
       if (!view.is_valid(i)) continue;
       ++seen;
-      behind += c.normal.dot(Vec3f(view.point(i)).cast<double>() - c.centre) < -tol.slab_height ? 1 : 0;
+      behind += c.normal.dot(Vec3f(view.point(i)).cast<double>() - c.centre) < -behind_m ? 1 : 0;
     }
   }
   return seen ? double(behind) / double(seen) : 0.0;
+}
+
+/// Sectors without ring points where the ring's front would be hidden: the
+/// pixel where the tube's near side projects sees something clearly in
+/// front of it (a bar, a pipe) or no return. A bar across a ring hides an
+/// arc that is then not held against its coverage; an elbow's missing half
+/// shows the wall behind and still counts as missing.
+inline int occluded_sectors(const OrganizedView& view, const PinholeIntrinsics& k, const RingFit& ring,
+                            const RingStatistics& s, double margin) {
+  const Circle3d& c = ring.circle;
+  Vec3d t1, t2;
+  detail::tangent_basis(c.normal, &t1, &t2);
+  const double need = std::max(1.0, 0.25 * double(s.ring_points) / 36.0);
+  int hidden = 0;
+  for (int sec = 0; sec < 36; ++sec) {
+    if (double(s.sectors[std::size_t(sec)]) >= need) continue;
+    const double ang = -kPi<double> + (sec + 0.5) * (2 * kPi<double> / 36.0);
+    const Vec3d on = c.centre + c.radius * (std::cos(ang) * t1 + std::sin(ang) * t2);
+    const Vec3d front = on - ring.tube_radius * on.normalized();  // the tube's point nearest the sensor
+    if (!(front.z() > 0)) continue;
+    const Vec2<double> px = k.project(front);
+    const int u = int(std::lround(px.x())), v = int(std::lround(px.y()));
+    if (!view.contains(u, v)) {
+      ++hidden;  // outside the image: unknown, not missing
+      continue;
+    }
+    const std::size_t i = view.index(u, v);
+    if (!view.is_valid(i) || double(view.point(i).z()) < front.z() - margin) ++hidden;
+  }
+  return hidden;
 }
 
 /// Refits `ring` on the ring points of ws->expanded and tests it; on success
@@ -146,7 +176,11 @@ inline bool complete_ring(const ClusterModelOptions& o, std::uint32_t cluster, d
   if (!polish_ring(ws->expanded, o, z, seed, o.max_fit_points, 2, ws, &ring)) return false;
   RingStatistics stats = ring_statistics(ws->expanded, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px), ws->flags.data());
   stats.plane_contact = plane_contact(*ws);
-  stats.see_through = see_through(*ws->view, ws->intrinsics, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px));
+  stats.see_through = see_through(*ws->view, ws->intrinsics, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px),
+                                  ring.tube_radius + o.see_through_sigmas * o.refinement.axial_sigma_per_m2 * z * z);
+  stats.occluded_sectors = occluded_sectors(*ws->view, ws->intrinsics, ring, stats,
+                                            0.02 + o.noise_sigmas * o.refinement.axial_sigma_per_m2 * z * z);
+  if (stats.occluded_sectors < 36) stats.coverage = covered_sectors(stats) / double(36 - stats.occluded_sectors);
   const bool passed = ring_passes(o, ring, stats, o.min_coverage, true) && stats.plane_contact <= o.max_plane_contact;
   if (ws->candidates) ws->candidates->push_back({cluster, true, passed, ring, stats});
   if (!passed) return false;
@@ -182,6 +216,7 @@ inline bool search_ring(const OrganizedView& view, const GridClusters& clusters,
   m.inv_axial2 = 1.0 / (ta * ta);
   RansacOptions ro = o.circle_ransac;
   ro.threshold = 1.0;
+  if (ro.max_sample_span == 0) ro.max_sample_span = 2.0 * (o.max_radius + o.max_tube_radius);
   ro.seed = o.circle_ransac.seed + 7919u * cluster + 104729u * std::uint64_t(attempt);
   const auto r = ransac(m, ro);
   if (!r.ok()) {
@@ -268,7 +303,7 @@ inline ClusterModel fit_other_models(const OrganizedView& view, const ClusterMod
   ClusterModel best;
   const double z = median_depth(ws->points);
   const double thr = 0.005 + o.noise_sigmas * o.refinement.axial_sigma_per_m2 * z * z;
-  RansacOptions ro{thr, 200, 0.99, 300, 10, 0.3, o.circle_ransac.seed + 31u * cluster};
+  RansacOptions ro{thr, 200, 0.99, 300, 10, 0.3, 0.0, o.circle_ransac.seed + 31u * cluster};
   auto consider = [&](ModelType t, auto shape, double fraction) {
     if (fraction > best.inlier_fraction) {
       best.type = t;

@@ -1,0 +1,85 @@
+#include "cpatch/detect/model_refinement.hpp"
+
+#include <gtest/gtest.h>
+
+#include "cloud/synthetic_scene.hpp"
+#include "cpatch/detect/cluster_models.hpp"
+
+namespace cpatch {
+namespace {
+
+using testing::NoiseModel;
+using testing::Scene;
+
+double angle_deg(const Vec3d& a, const Vec3d& b) {
+  return std::acos(std::min(1.0, std::abs(a.dot(b)))) * 180 / kPi<double>;
+}
+
+std::vector<Vec3f> torus_points(const Circle3d& truth, double tube, double sigma, std::uint64_t seed) {
+  Scene s;
+  s.torus(truth.centre, truth.normal, truth.radius, tube, 1);
+  const OrganizedCloud c = s.render(NoiseModel{sigma, 0, 0, 6, seed});
+  std::vector<Vec3f> pts;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (c.labels[i] == 1 && c.points[i].allFinite()) pts.push_back(c.points[i]);
+  }
+  return pts;
+}
+
+// The visible front of a ring tube: a circle fitted to it sits toward the
+// sensor; the torus fit recovers the centre circle of the tube.
+TEST(RefineTorus, RemovesTheTubeOffsetOfTheVisibleFront) {
+  const Circle3d truth{Vec3d(0.05, -0.02, 1.0), Vec3d(0.2, 0.1, -1).normalized(), 0.12};
+  const double tube = 0.02;
+  const auto pts = torus_points(truth, tube, 0.0, 1);
+  ASSERT_GT(pts.size(), 2000u);
+  Circle3d front;
+  ASSERT_TRUE(detail::algebraic_circle(pts, &front));
+  if (front.normal.dot(truth.normal) < 0) front.normal = -front.normal;
+  // The front is about pi/4 a toward the sensor.
+  EXPECT_GT((front.centre - truth.centre).dot(truth.normal), 0.6 * tube);
+  const RingFit ring = refine_torus(pts, front, 0.01);
+  // Noise-free points on the exact surface: the fit is exact to the solver's precision.
+  EXPECT_LT((ring.circle.centre - truth.centre).norm(), 1e-4);
+  EXPECT_NEAR(ring.circle.radius, truth.radius, 1e-4);
+  EXPECT_NEAR(ring.tube_radius, tube, 1e-4);
+  EXPECT_LT(angle_deg(ring.circle.normal, truth.normal), 0.01);
+  EXPECT_TRUE(ring.report.converged);
+  EXPECT_LT(ring.report.rms, 1e-4);
+}
+
+TEST(RefineTorus, NoisyRingsNearAndFar) {
+  for (double z : {0.6, 1.5, 2.5}) {
+    const Circle3d truth{Vec3d(-0.05, 0.03, z), Vec3d(0.0, 0.3, -1).normalized(), 0.1};
+    const double tube = 0.02;
+    // Depth noise sigma = 2 mm at 1 m, x z^2.
+    const auto pts = torus_points(truth, tube, 0.002, 7);
+    Circle3d front;
+    ASSERT_TRUE(detail::algebraic_circle(pts, &front));
+    if (front.normal.dot(truth.normal) < 0) front.normal = -front.normal;
+    const double a = lateral_tube_radius(pts, front);
+    EXPECT_NEAR(a, tube, 0.004) << z;  // the silhouette width ignores depth noise
+    Circle3d start = front;
+    start.centre -= 0.8 * a * front.normal;
+    const RingFit ring = refine_torus_fixed_tube(pts, start, a);
+    // Thousands of points: the centre is good to a few millimetres even at 2.5 m (sigma 12 mm).
+    EXPECT_LT((ring.circle.centre - truth.centre).norm(), 0.008) << z;
+    EXPECT_LT(angle_deg(ring.circle.normal, truth.normal), 1.5) << z;
+    EXPECT_NEAR(ring.circle.radius, truth.radius, 0.004) << z;
+  }
+}
+
+TEST(RefinementOptions, Validate) {
+  RefinementOptions o;
+  EXPECT_TRUE(o.validate());
+  o.huber_sigmas = 0;
+  std::string why;
+  EXPECT_FALSE(o.validate(&why));
+  EXPECT_NE(why.find("huber_sigmas"), std::string::npos);
+  o = {};
+  o.max_iterations = 0;
+  EXPECT_FALSE(o.validate());
+}
+
+}  // namespace
+}  // namespace cpatch
