@@ -1,8 +1,11 @@
 #include "cpatch/sim/renderer.hpp"
 
+#include "cpatch/sim/sim.hpp"  // the umbrella header compiles on its own
+
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -290,6 +293,17 @@ TEST(Renderer, ReusedResultMatchesAFreshRender) {
   EXPECT_EQ(std::memcmp(reused.cloud.points.data(), fresh.cloud.points.data(), fresh.cloud.size() * sizeof(Vec3f)), 0);
   EXPECT_EQ(reused.cloud.labels, fresh.cloud.labels);
   EXPECT_EQ(reused.states, fresh.states);
+}
+
+TEST(Scene, AddPartRejectsBadIndices) {
+  Scene s;
+  EXPECT_THROW(s.add_part(0, 0, Sphere{0.1}, kIdentity, {{1, 2, 3}}), std::invalid_argument);
+  const std::size_t obj = s.add_object("x", ObjectKind::kBox, kIdentity);
+  EXPECT_THROW(s.add_part(obj, 10, Sphere{0.1}, kIdentity, {{1, 2, 3}}), std::invalid_argument);
+  EXPECT_THROW(s.add_part(obj, -1, Sphere{0.1}, kIdentity, {{1, 2, 3}}), std::invalid_argument);
+  s.add_part(obj, 9, Sphere{0.1}, kIdentity, {{1, 2, 3}});
+  EXPECT_EQ(s.parts.back().label, object_label_base(0) + 9);
+  EXPECT_TRUE(s.validate());
 }
 
 TEST(Renderer, SmallIntrinsicsWork) {

@@ -19,7 +19,9 @@
 ///    z' = f b / d''. The quantisation adds variance s^2/12 (Sheppard), so the
 ///    total disparity variance is m = model.disparity_variance_px2 and
 ///    sigma_z = model.depth_sigma(z) = sqrt(m) z^2 / (f b) to first order
-///    (Kinect defaults: 4.0 mm at 1 m, 16 mm at 2 m; depth steps of
+///    (Kinect defaults: 4.0 mm at 1 m, 16 mm at 2 m, i.e. 0.0040 z^2; for
+///    the often-quoted 0.0028 z^2 set model.disparity_variance_px2 to
+///    (0.0028 f b)^2 = 0.0148 px^2 here and in the fit; depth steps of
 ///    s z^2 / (f b) = 2.9 mm at 1 m);
 /// 5. lateral noise: the pixel position is off by N(0, p) px on u and v
 ///    (p = model.pixel_variance_px2), i.e. x' = x z'/z + sqrt(p) z'/f g_u and

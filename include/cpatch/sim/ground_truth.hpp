@@ -89,6 +89,35 @@ inline std::size_t count_range(const std::vector<std::size_t>& h, std::uint32_t 
 }
 }  // namespace detail
 
+/// The truth of one valve seen from T_world_sensor (counts from the
+/// histograms, which may be empty).
+inline ValveTruth valve_truth(const Scene& scene, const ValveInstance& v, const RigidTransformd& T_sensor_world,
+                              const std::vector<std::size_t>& hits, const std::vector<std::size_t>& returned) {
+  ValveTruth t;
+  t.object = v.object;
+  t.ring_label = scene.objects[v.object].label_min;  // part kValveRing = 0
+  t.centre_world = v.centre_world;
+  t.axis_world = v.axis_world;
+  t.centre_sensor = T_sensor_world * v.centre_world;
+  const Vec3d axis_sensor = T_sensor_world.rotation * v.axis_world;
+  const Vec3d to_sensor = -t.centre_sensor;
+  t.normal_sensor = axis_sensor.dot(to_sensor) >= 0.0 ? axis_sensor : Vec3d(-axis_sensor);
+  const Vec3d x_sensor = T_sensor_world.rotation * scene.objects[v.object].T_world_object.rotation.col(0);
+  t.T_sensor_valve = pose_z_along(t.centre_sensor, t.normal_sensor, x_sensor);
+  t.ring_radius_m = v.ring_radius_m;
+  t.tube_radius_m = v.tube_radius_m;
+  t.outer_radius_m = v.outer_radius_m();
+  t.inner_radius_m = v.inner_radius_m();
+  t.spoke_count = v.spoke_count;
+  t.knob_count = v.knob_count;
+  t.distance_m = to_sensor.norm();
+  const double c = t.distance_m > 0.0 ? t.normal_sensor.dot(to_sensor) / t.distance_m : 1.0;
+  t.view_angle_deg = std::acos(std::min(1.0, std::max(-1.0, c))) * 180.0 / kPi<double>;
+  t.ring_hit_pixels = detail::count_range(hits, t.ring_label, t.ring_label);
+  t.ring_returned_points = detail::count_range(returned, t.ring_label, t.ring_label);
+  return t;
+}
+
 /// The truth of `scene` seen from T_world_sensor; pixel counts are filled
 /// when `render` (a successful render of that view) is given.
 inline SceneTruth ground_truth(const Scene& scene, const RigidTransformd& T_world_sensor, const PinholeIntrinsics& K,
@@ -111,31 +140,7 @@ inline SceneTruth ground_truth(const Scene& scene, const RigidTransformd& T_worl
     t.returned_points = detail::count_range(returned, o.label_min, o.label_max);
     truth.objects.push_back(std::move(t));
   }
-  for (const ValveInstance& v : scene.valves) {
-    ValveTruth t;
-    t.object = v.object;
-    t.ring_label = scene.objects[v.object].label_min;  // part kValveRing = 0
-    t.centre_world = v.centre_world;
-    t.axis_world = v.axis_world;
-    t.centre_sensor = T_sensor_world * v.centre_world;
-    const Vec3d axis_sensor = T_sensor_world.rotation * v.axis_world;
-    const Vec3d to_sensor = -t.centre_sensor;
-    t.normal_sensor = axis_sensor.dot(to_sensor) >= 0.0 ? axis_sensor : Vec3d(-axis_sensor);
-    const Vec3d x_sensor = T_sensor_world.rotation * scene.objects[v.object].T_world_object.rotation.col(0);
-    t.T_sensor_valve = pose_z_along(t.centre_sensor, t.normal_sensor, x_sensor);
-    t.ring_radius_m = v.ring_radius_m;
-    t.tube_radius_m = v.tube_radius_m;
-    t.outer_radius_m = v.outer_radius_m();
-    t.inner_radius_m = v.inner_radius_m();
-    t.spoke_count = v.spoke_count;
-    t.knob_count = v.knob_count;
-    t.distance_m = to_sensor.norm();
-    t.view_angle_deg =
-        std::acos(std::min(1.0, t.normal_sensor.dot(to_sensor) / std::max(1e-300, t.distance_m))) * 180.0 / kPi<double>;
-    t.ring_hit_pixels = detail::count_range(hits, t.ring_label, t.ring_label);
-    t.ring_returned_points = detail::count_range(returned, t.ring_label, t.ring_label);
-    truth.valves.push_back(t);
-  }
+  for (const ValveInstance& v : scene.valves) truth.valves.push_back(valve_truth(scene, v, T_sensor_world, hits, returned));
   return truth;
 }
 

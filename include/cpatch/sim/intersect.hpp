@@ -146,6 +146,50 @@ inline bool intersect(const SphericalCap& s, const Vec3d& o, const Vec3d& d, dou
   return true;
 }
 
+namespace detail {
+/// The piece [s0, s1] of the unit-speed ray o + s u inside the torus's
+/// bounding sphere and its slab |z| <= r, clipped to [s_min, s_max]; false
+/// when empty or when the piece stays inside the hole's cylinder (the
+/// distance from the axis is convex along a ray, so both ends decide).
+inline bool torus_segment(const Torus& s, const Vec3d& o, const Vec3d& u, double s_min, double s_max, double* s0,
+                          double* s1) {
+  const double R = s.ring_radius, r = s.tube_radius, outer = R + r;
+  const double b = o.dot(u), disc = b * b - (o.squaredNorm() - outer * outer);
+  if (disc <= 0.0) return false;
+  const double sq = std::sqrt(disc);
+  double lo = std::max(-b - sq, s_min), hi = std::min(-b + sq, s_max);
+  if (u.z() != 0.0) {
+    const double za = (-r - o.z()) / u.z(), zb = (r - o.z()) / u.z();
+    lo = std::max(lo, std::min(za, zb));
+    hi = std::min(hi, std::max(za, zb));
+  } else if (std::abs(o.z()) > r) {
+    return false;
+  }
+  if (!(lo < hi)) return false;
+  const Vec3d a = o + lo * u, e = o + hi * u;
+  const double hole2 = (R - r) * (R - r);
+  if (a.x() * a.x() + a.y() * a.y() < hole2 && e.x() * e.x() + e.y() * e.y() < hole2) return false;
+  *s0 = lo;
+  *s1 = hi;
+  return true;
+}
+
+/// Coefficients c[0..4] of f(q + s u) in s for the unit direction u:
+/// f = g^2 - 4 R^2 (x^2 + y^2), g = |p|^2 + R^2 - r^2.
+inline void torus_quartic(const Torus& s, const Vec3d& q, const Vec3d& u, double* c) {
+  const double R = s.ring_radius, r = s.tube_radius;
+  const double a = u.squaredNorm(), b1 = 2.0 * q.dot(u), c1 = q.squaredNorm() + R * R - r * r;
+  const double k = 4.0 * R * R;
+  const double e2 = u.x() * u.x() + u.y() * u.y(), e1 = 2.0 * (q.x() * u.x() + q.y() * u.y());
+  const double e0 = q.x() * q.x() + q.y() * q.y();
+  c[0] = c1 * c1 - k * e0;
+  c[1] = 2.0 * b1 * c1 - k * e1;
+  c[2] = b1 * b1 + 2.0 * a * c1 - k * e2;
+  c[3] = 2.0 * a * b1;
+  c[4] = a * a;
+}
+}  // namespace detail
+
 /// The torus quartic f(p) = (|p|^2 + R^2 - r^2)^2 - 4 R^2 (x^2 + y^2) (< 0
 /// inside the tube) along the ray, solved by bracketing (see
 /// detail/polynomial_roots.hpp) on the piece of the ray inside the bounding
@@ -153,36 +197,14 @@ inline bool intersect(const SphericalCap& s, const Vec3d& o, const Vec3d& d, dou
 /// first so the quartic's coefficients stay of the torus's size (no
 /// cancellation from a sensor metres away); roots are located to 1e-10 m.
 inline bool intersect(const Torus& s, const Vec3d& o, const Vec3d& d, double t_min, double t_max, Hit* hit) {
-  const double R = s.ring_radius, r = s.tube_radius, outer = R + r;
   const double dn = d.norm();
   const Vec3d u = d / dn;  // unit direction; distance along it is dn * t
-  const double b = o.dot(u), disc = b * b - (o.squaredNorm() - outer * outer);
-  if (disc <= 0.0) return false;
-  const double sq = std::sqrt(disc);
-  double s0 = std::max(-b - sq, t_min * dn), s1 = std::min(-b + sq, t_max * dn);
-  if (u.z() != 0.0) {
-    const double za = (-r - o.z()) / u.z(), zb = (r - o.z()) / u.z();
-    s0 = std::max(s0, std::min(za, zb));
-    s1 = std::min(s1, std::max(za, zb));
-  } else if (std::abs(o.z()) > r) {
-    return false;
-  }
-  if (!(s0 < s1)) return false;
+  double s0 = 0.0, s1 = 0.0;
+  if (!detail::torus_segment(s, o, u, t_min * dn, t_max * dn, &s0, &s1)) return false;
   const Vec3d q = o + s0 * u;
-  const double len = s1 - s0;
-  // The distance from the axis is convex along the ray: a piece that stays
-  // inside the hole's cylinder at both ends misses the tube.
-  const double hole2 = (R - r) * (R - r);
-  const Vec3d q1 = q + len * u;
-  if (q.x() * q.x() + q.y() * q.y() < hole2 && q1.x() * q1.x() + q1.y() * q1.y() < hole2) return false;
-  const double a = u.squaredNorm();
-  const double b1 = 2.0 * q.dot(u), c1 = q.squaredNorm() + R * R - r * r;
-  const double k = 4.0 * R * R;
-  const double e2 = u.x() * u.x() + u.y() * u.y(), e1 = 2.0 * (q.x() * u.x() + q.y() * u.y());
-  const double e0 = q.x() * q.x() + q.y() * q.y();
-  const double c[5] = {c1 * c1 - k * e0, 2.0 * b1 * c1 - k * e1, b1 * b1 + 2.0 * a * c1 - k * e2, 2.0 * a * b1, a * a};
-  double roots[5];
-  const int n = detail::polynomial_roots_in<4>(c, 0.0, len, 1e-10, roots);
+  double c[5], roots[5];
+  detail::torus_quartic(s, q, u, c);
+  const int n = detail::polynomial_roots_in<4>(c, 0.0, s1 - s0, 1e-10, roots);
   for (int i = 0; i < n; ++i) {
     const Vec3d p = q + roots[i] * u;
     if (s.sweep_rad < 2.0 * kPi<double>) {
@@ -192,9 +214,9 @@ inline bool intersect(const Torus& s, const Vec3d& o, const Vec3d& d, double t_m
     }
     const double t = (s0 + roots[i]) / dn;
     if (!detail::in_range(t, t_min, t_max)) continue;
-    const double rho = std::sqrt(p.x() * p.x() + p.y() * p.y());
-    const Vec3d n_out = rho > 0.0 ? Vec3d(p.x() - R * p.x() / rho, p.y() - R * p.y() / rho, p.z()) : Vec3d(p);
-    *hit = {t, n_out.normalized()};
+    // The normal points from the nearest centre-circle point to p.
+    const double rho = std::sqrt(p.x() * p.x() + p.y() * p.y()), k = rho > 0.0 ? s.ring_radius / rho : 0.0;
+    *hit = {t, Vec3d(p.x() - k * p.x(), p.y() - k * p.y(), p.z()).normalized()};
     return true;
   }
   return false;

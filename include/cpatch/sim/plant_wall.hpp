@@ -255,45 +255,64 @@ inline void add_occluder(Scene* scene, const PlantWallOptions& o, const ValvePla
   scene->objects[obj].sizes = {{"half_width_m", half}, {"length_m", length}, {"round", round ? 1.0 : 0.0}};
 }
 
+/// A sphere resting against the wall at (x, z).
+inline void add_sphere_distractor(Scene* scene, const std::string& id, double x, double z, Rng& rng) {
+  const double r = rng.uniform(0.04, 0.15);
+  const std::size_t obj = scene->add_object("sphere_" + id, ObjectKind::kSphere, translation(Vec3d(x, r, z)));
+  scene->add_part(obj, 0, Sphere{r}, translation(Vec3d(x, r, z)), {{190, 190, 60}});
+  scene->objects[obj].sizes = {{"radius_m", r}};
+}
+
+/// A junction box on the wall, turned a little in the wall plane.
+inline void add_box_distractor(Scene* scene, const std::string& id, double x, double z, Rng& rng) {
+  const Vec3d h(rng.uniform(0.05, 0.2), rng.uniform(0.03, 0.12), rng.uniform(0.05, 0.2));
+  const RigidTransformd T{rotation_about(Vec3d::UnitY(), rng.uniform(-0.3, 0.3)), Vec3d(x, h.y(), z)};
+  const std::size_t obj = scene->add_object("box_" + id, ObjectKind::kBox, T);
+  scene->add_part(obj, 0, Box{h}, T, {{140, 140, 150}});
+  scene->objects[obj].sizes = {{"size_x_m", 2 * h.x()}, {"size_y_m", 2 * h.y()}, {"size_z_m", 2 * h.z()}};
+}
+
+/// A round gauge on a stem: a solid disk of a valve's size, a circle that
+/// is not a ring. Object frame: the face centre, z = the face normal.
+inline void add_gauge_distractor(Scene* scene, const std::string& id, double x, double z, Rng& rng) {
+  const double r = rng.uniform(0.04, 0.1), depth = rng.uniform(0.03, 0.06), stem = rng.uniform(0.05, 0.2);
+  const Vec3d n = random_axis(20.0, rng);
+  const Vec3d back = Vec3d(x, 0.0, z) + stem * Vec3d::UnitY();
+  const RigidTransformd T = pose_z_along(back + depth * n, n, Vec3d::UnitZ());
+  const std::size_t obj = scene->add_object("gauge_" + id, ObjectKind::kGauge, T);
+  add_rod(scene, obj, 2, Vec3d(x, -0.01, z), back, 0.01, kSteel);
+  add_rod(scene, obj, 0, back, back + depth * n, r, kSteel);
+  scene->add_part(obj, 1, Disk{0.92 * r, 0.0}, pose_z_along(back + (depth + 0.002) * n, n), {{240, 240, 235}});
+  scene->objects[obj].sizes = {{"radius_m", r}, {"depth_m", depth}};
+}
+
+/// A pipe elbow in the wall plane (a quarter or half torus: a partial
+/// circle) with straight stubs leaving both ends along the tangent.
+inline void add_elbow_distractor(Scene* scene, const std::string& id, double x, double z, Rng& rng) {
+  const double R = rng.uniform(0.08, 0.2), r = rng.uniform(0.02, 0.04), y = r + rng.uniform(0.02, 0.1);
+  const double sweep = rng.bernoulli(0.5) ? 0.5 * kPi<double> : kPi<double>;
+  const Mat3d Rw = rotation_about(Vec3d::UnitY(), rng.uniform(0.0, 2.0 * kPi<double>)) *
+                   frame_with_z(Vec3d::UnitY(), Vec3d::UnitX());
+  const RigidTransformd T{Rw, Vec3d(x, y, z)};
+  const std::size_t obj = scene->add_object("elbow_" + id, ObjectKind::kElbow, T);
+  scene->add_part(obj, 0, Torus{R, r, sweep}, T, kPaintedPipe);
+  const double stub = rng.uniform(0.1, 0.3);
+  for (const double a : {0.0, sweep}) {
+    const Vec3d end = T * Vec3d(R * std::cos(a), R * std::sin(a), 0.0);
+    const Vec3d tangent = Rw * Vec3d(-std::sin(a), std::cos(a), 0.0) * (a == 0.0 ? -1.0 : 1.0);
+    add_rod(scene, obj, 1, end, end + stub * tangent, r, kPaintedPipe);
+  }
+  scene->objects[obj].sizes = {{"ring_radius_m", R}, {"tube_radius_m", r}, {"sweep_rad", sweep}};
+}
+
 /// A distractor of kind 0 sphere, 1 box, 2 gauge, 3 elbow on the wall at (x, z).
 inline void add_distractor(Scene* scene, int k, double x, double z, int kind, Rng& rng) {
   const std::string id = std::to_string(k);
-  if (kind == 0) {  // a sphere resting against the wall
-    const double r = rng.uniform(0.04, 0.15);
-    const std::size_t obj = scene->add_object("sphere_" + id, ObjectKind::kSphere, translation(Vec3d(x, r, z)));
-    scene->add_part(obj, 0, Sphere{r}, translation(Vec3d(x, r, z)), {{190, 190, 60}});
-    scene->objects[obj].sizes = {{"radius_m", r}};
-  } else if (kind == 1) {  // a junction box
-    const Vec3d h(rng.uniform(0.05, 0.2), rng.uniform(0.03, 0.12), rng.uniform(0.05, 0.2));
-    const RigidTransformd T{rotation_about(Vec3d::UnitY(), rng.uniform(-0.3, 0.3)), Vec3d(x, h.y(), z)};
-    const std::size_t obj = scene->add_object("box_" + id, ObjectKind::kBox, T);
-    scene->add_part(obj, 0, Box{h}, T, {{140, 140, 150}});
-    scene->objects[obj].sizes = {{"size_x_m", 2 * h.x()}, {"size_y_m", 2 * h.y()}, {"size_z_m", 2 * h.z()}};
-  } else if (kind == 2) {  // a round gauge on a stem: a solid disk of a valve's size
-    const double r = rng.uniform(0.04, 0.1), depth = rng.uniform(0.03, 0.06), stem = rng.uniform(0.05, 0.2);
-    const Vec3d n = random_axis(20.0, rng);
-    const Vec3d back = Vec3d(x, 0.0, z) + stem * Vec3d::UnitY();
-    const RigidTransformd T = pose_z_along(back + depth * n, n, Vec3d::UnitZ());
-    const std::size_t obj = scene->add_object("gauge_" + id, ObjectKind::kGauge, T);
-    add_rod(scene, obj, 2, Vec3d(x, -0.01, z), back, 0.01, kSteel);
-    add_rod(scene, obj, 0, back, back + depth * n, r, kSteel);
-    scene->add_part(obj, 1, Disk{0.92 * r, 0.0}, pose_z_along(back + (depth + 0.002) * n, n), {{240, 240, 235}});
-    scene->objects[obj].sizes = {{"radius_m", r}, {"depth_m", depth}};
-  } else {  // a pipe elbow in the wall plane: a partial circle, with straight stubs
-    const double R = rng.uniform(0.08, 0.2), r = rng.uniform(0.02, 0.04), y = r + rng.uniform(0.02, 0.1);
-    const double sweep = rng.bernoulli(0.5) ? 0.5 * kPi<double> : kPi<double>;
-    const Mat3d Rw = rotation_about(Vec3d::UnitY(), rng.uniform(0.0, 2.0 * kPi<double>)) *
-                     frame_with_z(Vec3d::UnitY(), Vec3d::UnitX());
-    const RigidTransformd T{Rw, Vec3d(x, y, z)};
-    const std::size_t obj = scene->add_object("elbow_" + id, ObjectKind::kElbow, T);
-    scene->add_part(obj, 0, Torus{R, r, sweep}, T, kPaintedPipe);
-    const double stub = rng.uniform(0.1, 0.3);
-    for (const double a : {0.0, sweep}) {  // tangent stubs leaving each end
-      const Vec3d end = T * Vec3d(R * std::cos(a), R * std::sin(a), 0.0);
-      const Vec3d tangent = Rw * Vec3d(-std::sin(a), std::cos(a), 0.0) * (a == 0.0 ? -1.0 : 1.0);
-      add_rod(scene, obj, 1, end, end + stub * tangent, r, kPaintedPipe);
-    }
-    scene->objects[obj].sizes = {{"ring_radius_m", R}, {"tube_radius_m", r}, {"sweep_rad", sweep}};
+  switch (kind) {
+    case 0: add_sphere_distractor(scene, id, x, z, rng); break;
+    case 1: add_box_distractor(scene, id, x, z, rng); break;
+    case 2: add_gauge_distractor(scene, id, x, z, rng); break;
+    default: add_elbow_distractor(scene, id, x, z, rng); break;
   }
 }
 
@@ -317,11 +336,12 @@ inline void add_pipe_runs(Scene* scene, const PlantWallOptions& o, Footprints* u
 
 /// Distractors on free spots of the wall (skipped when none is found).
 inline void add_distractors(Scene* scene, const PlantWallOptions& o, Footprints* used, Rng& rng) {
-  const double half_x = std::min(1.5, 0.5 * o.wall_width_m - 0.3);
+  // Mostly inside the default view (about +-1.1 m by 0.5-1.9 m at 1.8 m).
+  const double half_x = std::min(1.3, 0.5 * o.wall_width_m - 0.3);
   for (int k = 0; k < o.distractor_count; ++k) {
     const int kind = rng.uniform_int(0, 3);
     for (int attempt = 0; attempt < 30; ++attempt) {
-      const double x = rng.uniform(-half_x, half_x), z = rng.uniform(0.3, o.wall_height_m - 0.3);
+      const double x = rng.uniform(-half_x, half_x), z = rng.uniform(0.3, std::min(2.3, o.wall_height_m - 0.3));
       if (!used->free(x, z, kDistractorFootprint[kind])) continue;
       add_distractor(scene, k, x, z, kind, rng);
       used->add(x, z, kDistractorFootprint[kind]);

@@ -49,10 +49,15 @@ inline double portable_exp_nonpositive(double x) {
   constexpr double kLn2Hi = 6.93147180369123816490e-01;
   constexpr double kLn2Lo = 1.90821492927058770002e-10;
   constexpr double kInvLn2 = 1.44269504088896338700;
+  // 1 / n! for n = 0 .. 18, for Horner's rule without divisions.
+  constexpr double kInvFactorial[19] = {
+      1.0, 1.0, 1.0 / 2, 1.0 / 6, 1.0 / 24, 1.0 / 120, 1.0 / 720, 1.0 / 5040, 1.0 / 40320, 1.0 / 362880,
+      1.0 / 3628800, 1.0 / 39916800, 1.0 / 479001600, 1.0 / 6227020800.0, 1.0 / 87178291200.0,
+      1.0 / 1307674368000.0, 1.0 / 20922789888000.0, 1.0 / 355687428096000.0, 1.0 / 6402373705728000.0};
   const double kf = std::nearbyint(x * kInvLn2);
   const double r = (x - kf * kLn2Hi) - kf * kLn2Lo;
-  double sum = 1.0;
-  for (int n = 18; n >= 1; --n) sum = 1.0 + sum * r / n;
+  double sum = kInvFactorial[18];
+  for (int n = 17; n >= 0; --n) sum = sum * r + kInvFactorial[n];
   return std::ldexp(sum, static_cast<int>(kf));
 }
 
@@ -64,18 +69,20 @@ struct ZigguratTables {
   static constexpr double kR = 3.442619855899;          // start of the tail
   static constexpr double kV = 9.91256303526217e-3;     // area of each layer
   double x[kLayers + 1];
+  double f[kLayers + 1];  // the density exp(-x^2 / 2) at x[i]
   double ratio[kLayers];  // x[i + 1] / x[i]
 
   ZigguratTables() {
-    double f = portable_exp_nonpositive(-0.5 * kR * kR);
-    x[0] = kV / f;  // the base layer, tail included, as a wider box
+    double density = portable_exp_nonpositive(-0.5 * kR * kR);
+    x[0] = kV / density;  // the base layer, tail included, as a wider box
     x[1] = kR;
     x[kLayers] = 0.0;
     for (int i = 2; i < kLayers; ++i) {
-      x[i] = std::sqrt(-2.0 * portable_log(kV / x[i - 1] + f));
-      f = portable_exp_nonpositive(-0.5 * x[i] * x[i]);
+      x[i] = std::sqrt(-2.0 * portable_log(kV / x[i - 1] + density));
+      density = portable_exp_nonpositive(-0.5 * x[i] * x[i]);
     }
     for (int i = 0; i < kLayers; ++i) ratio[i] = x[i + 1] / x[i];
+    for (int i = 0; i <= kLayers; ++i) f[i] = portable_exp_nonpositive(-0.5 * x[i] * x[i]);
   }
   static const ZigguratTables& get() {
     static const ZigguratTables tables;
@@ -119,9 +126,8 @@ class Rng {
       if (std::abs(u) < z.ratio[i]) return u * z.x[i];  // inside the layer's core rectangle
       if (i == 0) return normal_tail(u < 0.0);
       const double x = u * z.x[i];
-      const double f0 = detail::portable_exp_nonpositive(-0.5 * (z.x[i] * z.x[i] - x * x));
-      const double f1 = detail::portable_exp_nonpositive(-0.5 * (z.x[i + 1] * z.x[i + 1] - x * x));
-      if (f1 + uniform() * (f0 - f1) < 1.0) return x;  // under the density in the wedge
+      // Under the density in the wedge between the layer's core and its edge.
+      if (z.f[i + 1] + uniform() * (z.f[i] - z.f[i + 1]) < detail::portable_exp_nonpositive(-0.5 * x * x)) return x;
     }
   }
   /// Normal variate with the given mean and standard deviation.

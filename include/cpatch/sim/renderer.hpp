@@ -65,6 +65,11 @@ inline const char* to_string(RenderStatus s) {
   return "unknown";
 }
 
+/// The rendered frame. cloud.labels name the surface hit at each pixel
+/// centre where there is a point (0 where there is none); a flying pixel
+/// keeps the label of its own surface although its point lies between two
+/// surfaces, so evaluation that needs exact surface points should skip
+/// states == kFlying.
 struct RenderResult {
   RenderStatus status = RenderStatus::kOk;
   std::string message;                     ///< one line; empty on success

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -110,7 +111,7 @@ struct Scene {
   std::vector<ObjectInfo> objects;
   std::vector<ValveInstance> valves;
   RigidTransformd T_world_sensor_default;  ///< the builder's suggested viewpoint
-  std::size_t foreground_count = 0;        ///< foreground objects so far (for labels)
+  std::size_t foreground_count = 0;        ///< foreground objects added so far (numbers their labels)
 
   /// Adds a background object with one fixed label in [1, 9]; returns its index.
   std::size_t add_background(std::string object_name, ObjectKind kind, std::uint32_t label,
@@ -127,8 +128,13 @@ struct Scene {
     return objects.size() - 1;
   }
   /// Adds a part to `object`: label label_min + part_id (background: the
-  /// object's label, part_id ignored). Preconditions: object < objects.size(), part_id in [0, 9].
+  /// object's label, part_id ignored). Throws std::invalid_argument when
+  /// `object` is not an index into objects or part_id is outside [0, 9].
   void add_part(std::size_t object, int part_id, const Shape& shape, const RigidTransformd& T_world_part, Rgb color) {
+    if (object >= objects.size())
+      throw std::invalid_argument("Scene::add_part: object " + std::to_string(object) + " does not exist");
+    if (part_id < 0 || part_id >= static_cast<int>(kLabelsPerObject))
+      throw std::invalid_argument("Scene::add_part: part_id " + std::to_string(part_id) + " outside [0, 9]");
     const ObjectInfo& info = objects[object];
     const std::uint32_t label = info.background ? info.label_min : info.label_min + static_cast<std::uint32_t>(part_id);
     parts.push_back(Part{shape, T_world_part, label, color, object});
