@@ -93,6 +93,35 @@ TEST(Random, NormalMatchesTheCdfEverywhere) {
   EXPECT_LT(d, 0.0062);
 }
 
+TEST(Random, NormalPairsAreIndependentStandardNormals) {
+  // Same bounds as above for the moments (n = 2e5 pairs, 4e5 variates) and
+  // the KS distance of each member; the correlation of the two members has
+  // standard error 1 / sqrt(2e5) = 0.0022.
+  Rng rng(99);
+  const int n = 200000;
+  std::vector<double> a(n), b(n);
+  double s1 = 0, s2 = 0, sab = 0;
+  for (int i = 0; i < n; ++i) {
+    rng.normal_pair(&a[i], &b[i]);
+    s1 += a[i] + b[i];
+    s2 += a[i] * a[i] + b[i] * b[i];
+    sab += a[i] * b[i];
+  }
+  EXPECT_NEAR(s1 / (2 * n), 0.0, 0.008);
+  EXPECT_NEAR(s2 / (2 * n), 1.0, 0.011);
+  EXPECT_NEAR(sab / n, 0.0, 0.011);
+  for (std::vector<double>* v : {&a, &b}) {
+    std::sort(v->begin(), v->end());
+    double d = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const double phi = 0.5 * std::erfc(-(*v)[i] / std::sqrt(2.0));
+      d = std::max({d, std::abs(phi - double(i) / n), std::abs(phi - double(i + 1) / n)});
+    }
+    EXPECT_LT(d, 1.95 / std::sqrt(double(n)));  // KS 99.9%
+  }
+  EXPECT_GT(std::max(-a.front(), a.back()), 3.5);  // the tails are reached (through the fallback)
+}
+
 TEST(Random, SameSeedSameStreamDifferentSeedDifferentStream) {
   Rng a(9), b(9), c(10);
   bool differs = false;

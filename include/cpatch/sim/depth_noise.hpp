@@ -198,8 +198,10 @@ class DepthNoiseSampler {
       return;
     }
     const double s = lateral_ * z;
-    *dx = s * rng_.normal();
-    *dy = s * rng_.normal();
+    double gu = 0.0, gv = 0.0;
+    rng_.normal_pair(&gu, &gv);
+    *dx = s * gu;
+    *dy = s * gv;
   }
 
  private:

@@ -118,22 +118,55 @@ class Rng {
   /// 99% of the time: the top 53 bits give the abscissa, the low 7 bits,
   /// disjoint from them, the layer).
   double normal() {
-    const detail::ZigguratTables& z = detail::ZigguratTables::get();
     for (;;) {
       const std::uint64_t bits = engine_();
       const double u = 2.0 * (static_cast<double>(bits >> 11) * 0x1.0p-53) - 1.0;  // [-1, 1)
-      const int i = static_cast<int>(bits & 0x7F);
-      if (std::abs(u) < z.ratio[i]) return u * z.x[i];  // inside the layer's core rectangle
-      if (i == 0) return normal_tail(u < 0.0);
-      const double x = u * z.x[i];
-      // Under the density in the wedge between the layer's core and its edge.
-      if (z.f[i + 1] + uniform() * (z.f[i] - z.f[i + 1]) < detail::portable_exp_nonpositive(-0.5 * x * x)) return x;
+      double x = 0.0;
+      if (try_layer(u, static_cast<int>(bits & 0x7F), &x)) return x;
     }
   }
+
+  /// Two standard normal variates from one 64-bit draw (most of the time):
+  /// each 32-bit half tries the ziggurat with a 25-bit abscissa (resolution
+  /// 2^-24 of a layer's width, ~2e-7 standard deviations); a half whose try
+  /// is rejected is redrawn with normal(), as the ziggurat's own loop would.
+  /// Half the engine calls of two normal()s, for noise where 1e-7 sigma is
+  /// no matter.
+  void normal_pair(double* a, double* b) {
+    const std::uint64_t bits = engine_();
+    double out[2];
+    for (int h = 0; h < 2; ++h) {
+      const std::uint32_t half = static_cast<std::uint32_t>(bits >> (32 * h));
+      const double u = 2.0 * (static_cast<double>(half >> 7) * 0x1.0p-25) - 1.0;  // [-1, 1)
+      if (!try_layer(u, static_cast<int>(half & 0x7F), &out[h])) out[h] = normal();
+    }
+    *a = out[0];
+    *b = out[1];
+  }
+
   /// Normal variate with the given mean and standard deviation.
   double normal(double mean, double sigma) { return mean + sigma * normal(); }
 
  private:
+  /// One ziggurat try with abscissa u in [-1, 1) in layer i: true with the
+  /// variate in *x, false when rejected (the caller draws again).
+  bool try_layer(double u, int i, double* x) {
+    const detail::ZigguratTables& z = detail::ZigguratTables::get();
+    if (std::abs(u) < z.ratio[i]) {  // inside the layer's core rectangle
+      *x = u * z.x[i];
+      return true;
+    }
+    if (i == 0) {
+      *x = normal_tail(u < 0.0);
+      return true;
+    }
+    const double v = u * z.x[i];
+    // Under the density in the wedge between the layer's core and its edge.
+    if (!(z.f[i + 1] + uniform() * (z.f[i] - z.f[i + 1]) < detail::portable_exp_nonpositive(-0.5 * v * v))) return false;
+    *x = v;
+    return true;
+  }
+
   /// Beyond kR, Marsaglia's exponential-rejection tail sampler.
   double normal_tail(bool negative) {
     const double r = detail::ZigguratTables::kR;
