@@ -133,6 +133,14 @@ TEST(Intersect, TorusAlongKnownRays) {
   ASSERT_TRUE(hit_of(s, Vec3d(R, 0, -2), Vec3d(0, 0, 1), &h));  // onto the top of the tube
   EXPECT_NEAR(h.t, 2.0 - r, 1e-10);
   EXPECT_NEAR(std::abs(h.normal.z()), 1.0, 1e-9);
+  // Straight down onto the top of the tube all round: the hit point lies on
+  // the slab |z| <= r's boundary, where f is zero to rounding (regression:
+  // with FMA contraction these rays were lost before the clip margin).
+  for (int k = 0; k < 64; ++k) {
+    const double a = 0.1 * k;
+    ASSERT_TRUE(hit_of(s, Vec3d(R * std::cos(a), R * std::sin(a), 2), Vec3d(0, 0, -1), &h)) << a;
+    EXPECT_NEAR(h.t, 2.0 - r, 1e-9);
+  }
   EXPECT_FALSE(hit_of(s, Vec3d(0, 0, -2), Vec3d(0, 0, 1), &h));  // through the hole
   ASSERT_TRUE(hit_of(s, Vec3d(-2, 0, 0), Vec3d(1, 0, 0), &h));  // edge-on, in the ring plane
   EXPECT_NEAR(h.t, 2.0 - R - r, 1e-10);

@@ -135,20 +135,21 @@ TEST(Random, SameSeedSameStreamDifferentSeedDifferentStream) {
 
 TEST(Random, GoldenValuesPinThePlatformIndependentStream) {
   // This implementation's output for seed 1, recorded once (GCC 12, x86-64,
-  // -O0 and -O2 agree). The uniforms are exact; the normals are compared to
-  // 1e-15 so that an FMA-contracting build (see random.hpp) still passes
-  // while any change of algorithm, table or stream order fails.
+  // -O0 and -O2 agree bit for bit). The uniforms are exact; the normals are
+  // compared to 1e-13: an FMA-contracting build (-march=native, see
+  // random.hpp) differs by ~10 ulps through the ziggurat tables, while any
+  // change of algorithm, table or stream order moves them by far more.
   Rng u(1);
   EXPECT_EQ(u.uniform(), 0.13387664401253263);
   EXPECT_EQ(u.uniform(), 0.13640703636619722);
   Rng g(1);
   const double golden[4] = {-0.70724420613577776, -0.97784164557392939, -0.2092168540594834, -2.3556202577262502};
-  for (const double v : golden) EXPECT_NEAR(g.normal(), v, 1e-15);
+  for (const double v : golden) EXPECT_NEAR(g.normal(), v, 1e-13);
   // A draw from the tail sampler (|x| > 3.44) at index 382.
   Rng t(1);
   double x = 0.0;
   for (int i = 0; i <= 382; ++i) x = t.normal();
-  EXPECT_NEAR(x, 3.5900795904890757, 1e-14);
+  EXPECT_NEAR(x, 3.5900795904890757, 1e-13);
 }
 
 }  // namespace

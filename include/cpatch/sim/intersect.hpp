@@ -148,12 +148,17 @@ inline bool intersect(const SphericalCap& s, const Vec3d& o, const Vec3d& d, dou
 
 namespace detail {
 /// The piece [s0, s1] of the unit-speed ray o + s u inside the torus's
-/// bounding sphere and its slab |z| <= r, clipped to [s_min, s_max]; false
-/// when empty or when the piece stays inside the hole's cylinder (the
-/// distance from the axis is convex along a ray, so both ends decide).
+/// bounding sphere and its slab |z| <= r, both grown by 1e-6 (R + r) so the
+/// piece starts strictly outside the surface (the top of the tube touches
+/// the slab, its outer equator the sphere: without the margin f would be
+/// zero to rounding at the start, of either sign, and a ray onto the very
+/// top of the tube could be lost), clipped to [s_min, s_max]; false when
+/// empty or when the piece stays inside the hole's cylinder (the distance
+/// from the axis is convex along a ray, so both ends decide).
 inline bool torus_segment(const Torus& s, const Vec3d& o, const Vec3d& u, double s_min, double s_max, double* s0,
                           double* s1) {
-  const double R = s.ring_radius, r = s.tube_radius, outer = R + r;
+  const double R = s.ring_radius, margin = 1e-6 * (R + s.tube_radius);
+  const double r = s.tube_radius + margin, outer = R + r;
   const double b = o.dot(u), disc = b * b - (o.squaredNorm() - outer * outer);
   if (disc <= 0.0) return false;
   const double sq = std::sqrt(disc);
@@ -167,7 +172,7 @@ inline bool torus_segment(const Torus& s, const Vec3d& o, const Vec3d& u, double
   }
   if (!(lo < hi)) return false;
   const Vec3d a = o + lo * u, e = o + hi * u;
-  const double hole2 = (R - r) * (R - r);
+  const double hole2 = (R - r) * (R - r);  // the hole shrunk by the margin too
   if (a.x() * a.x() + a.y() * a.y() < hole2 && e.x() * e.x() + e.y() * e.y() < hole2) return false;
   *s0 = lo;
   *s1 = hi;
