@@ -127,7 +127,7 @@ struct DisparityRangeError {
     J << z / f, S(0), p.x() / z * dz_dd,  //
         S(0), z / f, p.y() / z * dz_dd,   //
         S(0), S(0), dz_dd;
-    const Vec3<S> var(S(pixel_variance_px2), S(pixel_variance_px2), S(disparity_variance_px2));
+    const Vec3<S> var{S(pixel_variance_px2), S(pixel_variance_px2), S(disparity_variance_px2)};
     return J * var.asDiagonal() * J.transpose();
   }
 };

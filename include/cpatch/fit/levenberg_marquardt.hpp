@@ -1,0 +1,153 @@
+#pragma once
+/// \file
+/// A fixed-size Levenberg-Marquardt loop over a problem that supplies its
+/// own normal equations (so the problem can accumulate them without storing
+/// a Jacobian, and nothing here allocates).
+///
+/// Problem concept:
+/// ```
+/// struct Problem {
+///   using Scalar = ...;  using State = ...;  static constexpr int kParams = P;
+///   // Cost and normal equations at a state; false if not finite.
+///   bool evaluate(const State&, NormalEquations<Scalar, P>&);
+///   // The state moved by a parameter step.
+///   State retract(const State&, const Eigen::Matrix<Scalar, P, 1>& step) const;
+///   // Which parameters move, and the scale each step is compared with.
+///   const std::array<bool, P>& free() const;
+///   Eigen::Matrix<Scalar, P, 1> step_scale() const;
+/// };
+/// ```
+/// Damping is Marquardt's: (J^T J + lambda diag(J^T J)) step = -J^T r. A
+/// step is accepted when it lowers the cost; lambda shrinks by `factor` on
+/// success and grows on failure.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include "cpatch/fit/residual_evaluation.hpp"
+
+namespace cpatch {
+
+struct LmSettings {
+  int max_iterations = 50;
+  double initial_lambda = 1e-3;
+  double lambda_factor = 10.0;
+  double function_tolerance = 1e-10;
+  double parameter_tolerance = 1e-10;
+};
+
+enum class LmTermination {
+  kFunctionTolerance,   ///< relative cost decrease below tolerance
+  kParameterTolerance,  ///< every step below tolerance relative to its scale
+  kZeroCost,            ///< the residuals vanished (noise-free data)
+  kNoProgress,          ///< no damping lowers the cost: a minimum to working precision
+  kMaxIterations,
+};
+
+template <typename S>
+struct LmSummary {
+  LmTermination termination = LmTermination::kMaxIterations;
+  int iterations = 0;
+  S initial_cost = S(0);
+  S final_cost = S(0);
+};
+
+namespace detail {
+
+/// Solves the damped system on the free parameters; returns false when it is
+/// singular even with damping. Masked parameters get a zero step.
+template <typename S, int P>
+bool damped_step(const NormalEquations<S, P>& ne, const std::array<bool, static_cast<std::size_t>(P)>& free, S lambda,
+                 Eigen::Matrix<S, P, 1>& step) {
+  Eigen::Matrix<S, P, P> A = ne.jtj;
+  Eigen::Matrix<S, P, 1> b = -ne.jtr;
+  for (int j = 0; j < P; ++j) {
+    if (!free[j] || !(A(j, j) > S(0))) {  // masked, or no information at all this iteration
+      A.row(j).setZero();
+      A.col(j).setZero();
+      A(j, j) = S(1);
+      b[j] = S(0);
+    } else {
+      A(j, j) *= S(1) + lambda;
+    }
+  }
+  const Eigen::LDLT<Eigen::Matrix<S, P, P>> ldlt(A);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > S(0)).all()) return false;
+  step = ldlt.solve(b);
+  return step.allFinite();
+}
+
+}  // namespace detail
+
+/// Runs LM from `state`, whose normal equations `ne` the caller has already
+/// evaluated; on return both hold the best state found.
+template <typename Problem>
+LmSummary<typename Problem::Scalar> levenberg_marquardt(
+    Problem& problem, typename Problem::State& state,
+    NormalEquations<typename Problem::Scalar, Problem::kParams>& ne, const LmSettings& settings) {
+  using S = typename Problem::Scalar;
+  constexpr int P = Problem::kParams;
+  LmSummary<S> summary;
+  summary.initial_cost = summary.final_cost = ne.cost;
+  const auto& free = problem.free();
+  const Eigen::Matrix<S, P, 1> scale = problem.step_scale();
+  const S tiny_cost = S(1e3) * std::numeric_limits<S>::min();
+  if (ne.cost <= tiny_cost) {
+    summary.termination = LmTermination::kZeroCost;
+    return summary;
+  }
+  S lambda = S(settings.initial_lambda);
+  NormalEquations<S, P> trial_ne;
+  Eigen::Matrix<S, P, 1> step;
+  for (int it = 1; it <= settings.max_iterations; ++it) {
+    summary.iterations = it;
+    if (!detail::damped_step(ne, free, lambda, step)) {
+      lambda *= S(settings.lambda_factor);
+      if (lambda > S(1e16)) {
+        summary.termination = LmTermination::kNoProgress;
+        return summary;
+      }
+      continue;
+    }
+    const bool small_step = ((step.array().abs() - S(settings.parameter_tolerance) * scale.array()) <= S(0)).all();
+    typename Problem::State trial = problem.retract(state, step);
+    if (problem.evaluate(trial, trial_ne) && trial_ne.cost < ne.cost) {
+      const S decrease = (ne.cost - trial_ne.cost) / ne.cost;
+      state = trial;
+      ne = trial_ne;
+      summary.final_cost = ne.cost;
+      lambda = std::max(lambda / S(settings.lambda_factor), S(1e-12));
+      if (ne.cost <= tiny_cost) {
+        summary.termination = LmTermination::kZeroCost;
+        return summary;
+      }
+      if (small_step) {
+        summary.termination = LmTermination::kParameterTolerance;
+        return summary;
+      }
+      if (decrease <= S(settings.function_tolerance)) {
+        summary.termination = LmTermination::kFunctionTolerance;
+        return summary;
+      }
+    } else {
+      if (small_step) {  // the step no longer changes anything that matters
+        summary.termination = LmTermination::kParameterTolerance;
+        return summary;
+      }
+      lambda *= S(settings.lambda_factor);
+      if (lambda > S(1e16)) {
+        summary.termination = LmTermination::kNoProgress;
+        return summary;
+      }
+    }
+  }
+  summary.termination = LmTermination::kMaxIterations;
+  return summary;
+}
+
+}  // namespace cpatch

@@ -1,0 +1,130 @@
+#pragma once
+/// \file
+/// The points of one fit, gathered into structure-of-arrays storage that the
+/// vectorised residual evaluation reads. A FitWorkspace owns one; its
+/// buffers grow to the largest fit seen and are then reused, so fitting
+/// allocates nothing once warm.
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Core>
+
+#include "cpatch/core/span.hpp"
+#include "cpatch/core/types.hpp"
+#include "cpatch/sensor/range_error_model.hpp"
+
+namespace cpatch {
+
+template <typename S>
+using ArrayX = Eigen::Array<S, Eigen::Dynamic, 1>;
+
+/// Gathered points relative to an origin (the weighted centroid, for
+/// precision in float), with their covariances as six arrays.
+template <typename S>
+struct PointSet {
+  int size = 0;
+  Vec3<S> origin = Vec3<S>::Zero();     ///< sensor-frame point the coordinates are relative to
+  ArrayX<S> x, y, z;                    ///< sensor-frame coordinates minus origin [m]
+  ArrayX<S> sxx, sxy, sxz, syy, syz, szz;  ///< covariance entries [m^2]
+
+  void reserve(int capacity) {
+    if (x.size() >= capacity) return;
+    for (ArrayX<S>* a : {&x, &y, &z, &sxx, &sxy, &sxz, &syy, &syz, &szz}) a->resize(capacity);
+  }
+  Vec3<S> point(int i) const { return {x[i], y[i], z[i]}; }
+  Mat3<S> covariance(int i) const {
+    Mat3<S> c;
+    c << sxx[i], sxy[i], sxz[i], sxy[i], syy[i], syz[i], sxz[i], syz[i], szz[i];
+    return c;
+  }
+};
+
+/// Where each point's covariance comes from.
+enum class CovarianceSource { kGiven, kSensorModel, kIsotropic };
+
+namespace detail {
+
+/// A covariance is usable when finite, symmetric positive semidefinite in
+/// the sense that its diagonal is positive and every 2x2 minor is >= 0.
+/// (A full eigen-check per point would cost more than the fit.)
+template <typename S>
+bool usable_covariance(const Mat3<S>& c) {
+  if (!c.allFinite()) return false;
+  if (!(c(0, 0) > S(0) && c(1, 1) > S(0) && c(2, 2) > S(0))) return false;
+  return c(0, 0) * c(1, 1) >= c(0, 1) * c(0, 1) && c(0, 0) * c(2, 2) >= c(0, 2) * c(0, 2) &&
+         c(1, 1) * c(2, 2) >= c(1, 2) * c(1, 2);
+}
+
+}  // namespace detail
+
+/// Counts of what gathering dropped.
+struct GatherCounts {
+  int finite = 0;          ///< points with finite coordinates and a usable covariance
+  int non_finite = 0;      ///< points dropped for NaN/Inf coordinates or an unusable covariance
+  int subsampled_out = 0;  ///< finite points dropped by the max_points stride
+};
+
+/// Gathers the finite points (and their covariances: given, from a sensor
+/// model, or the identity) into `set`, then keeps at most `max_points` of
+/// them with a fixed stride: evenly spread and deterministic. Coordinates are
+/// stored relative to the first kept point (the fit re-centres them on the
+/// weighted centroid afterwards).
+template <typename S, typename P>
+GatherCounts gather_points(Span<const Vec3<P>> points, Span<const Mat3<S>> covariances, const SensorModel* model,
+                           int max_points, PointSet<S>& set) {
+  GatherCounts counts;
+  const int n = static_cast<int>(points.size());
+  set.reserve(std::max(n, 1));
+  set.size = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!points[i].allFinite()) continue;
+    const Vec3<S> p = points[i].template cast<S>();
+    const Mat3<S> c = !covariances.empty() ? covariances[i] : model ? covariance<S>(*model, p) : Mat3<S>::Identity();
+    if (!detail::usable_covariance(c)) continue;
+    const int k = set.size++;
+    set.x[k] = p.x();
+    set.y[k] = p.y();
+    set.z[k] = p.z();
+    set.sxx[k] = c(0, 0);
+    set.sxy[k] = (c(0, 1) + c(1, 0)) / S(2);
+    set.sxz[k] = (c(0, 2) + c(2, 0)) / S(2);
+    set.syy[k] = c(1, 1);
+    set.syz[k] = (c(1, 2) + c(2, 1)) / S(2);
+    set.szz[k] = c(2, 2);
+  }
+  counts.finite = set.size;
+  counts.non_finite = n - set.size;
+  if (set.size > max_points) {
+    // Keep element floor(j * finite / max_points) for j = 0..max_points-1.
+    for (int j = 0; j < max_points; ++j) {
+      const int from = static_cast<int>((static_cast<long long>(j) * set.size) / max_points);
+      for (ArrayX<S>* a : {&set.x, &set.y, &set.z, &set.sxx, &set.sxy, &set.sxz, &set.syy, &set.syz, &set.szz}) {
+        (*a)[j] = (*a)[from];
+      }
+    }
+    counts.subsampled_out = set.size - max_points;
+    set.size = max_points;
+  }
+  if (set.size > 0) {
+    // Relative coordinates keep float fits precise far from the sensor.
+    set.origin = Vec3<S>(set.x[0], set.y[0], set.z[0]);
+    set.x.head(set.size) -= set.origin.x();
+    set.y.head(set.size) -= set.origin.y();
+    set.z.head(set.size) -= set.origin.z();
+  }
+  return counts;
+}
+
+/// Moves the coordinates' origin to `new_origin` (sensor frame).
+template <typename S>
+void recentre(PointSet<S>& set, const Vec3<S>& new_origin) {
+  const Vec3<S> d = new_origin - set.origin;
+  const int n = set.size;
+  set.x.head(n) -= d.x();
+  set.y.head(n) -= d.y();
+  set.z.head(n) -= d.z();
+  set.origin = new_origin;
+}
+
+}  // namespace cpatch

@@ -1,0 +1,85 @@
+#pragma once
+/// \file
+/// A closed-form starting point for the paraboloid: a weighted linear least
+/// squares fit of the height field z = a x^2 + b xy + c y^2 + d x + e y + h
+/// in the plane frame. Its Hessian gives the principal curvatures and
+/// directions, its slope at the normal line the tilt, and h the apex offset,
+/// each to first order in the tilt. Starting there, Levenberg-Marquardt
+/// needs two or three iterations instead of the references' ten or more from
+/// k = 0 (and never starts on the k = 0 saddle where rotation about the
+/// normal is undetermined).
+
+#include <cmath>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+
+#include "cpatch/fit/plane_fit.hpp"
+#include "cpatch/fit/surface_model.hpp"
+
+namespace cpatch {
+
+/// The initial state for `model`: the plane's frame turned to the principal
+/// directions and tilted to the slope at the normal line, the apex at height
+/// h on that line, curvatures projected onto the model's map. `set` must be
+/// centred on the plane's centroid. Falls back to the plane itself (k = 0)
+/// if the quadric system is singular.
+template <typename S>
+ModelState<S> quadric_initial_state(const PointSet<S>& set, const PlaneEstimate<S>& plane,
+                                    const SurfaceModel<S>& model) {
+  ModelState<S> state;
+  state.rotation = plane.frame;
+  state.apex.setZero();
+  if (model.type == SurfaceType::kPlane) return state;
+
+  const int n = set.size;
+  const Mat3<S>& F = plane.frame;
+  const Vec3<S> nrm = plane.normal();
+  Eigen::Matrix<S, 6, 6> A = Eigen::Matrix<S, 6, 6>::Zero();
+  Eigen::Matrix<S, 6, 1> b = Eigen::Matrix<S, 6, 1>::Zero();
+  for (int i = 0; i < n; ++i) {
+    const Vec3<S> p = F.transpose() * Vec3<S>(set.x[i], set.y[i], set.z[i]);
+    const Mat3<S> c = set.covariance(i);
+    const S w = S(1) / nrm.dot(c * nrm);  // 1 / variance along the normal
+    Eigen::Matrix<S, 6, 1> phi;
+    phi << p.x() * p.x(), p.x() * p.y(), p.y() * p.y(), p.x(), p.y(), S(1);
+    A.template selfadjointView<Eigen::Lower>().rankUpdate(phi, w);
+    b += w * p.z() * phi;
+  }
+  const Eigen::LDLT<Eigen::Matrix<S, 6, 6>> ldlt(A.template selfadjointView<Eigen::Lower>());
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > S(0)).all()) return state;
+  const Eigen::Matrix<S, 6, 1> q = ldlt.solve(b);
+  if (!q.allFinite()) return state;
+
+  // Principal curvatures and directions from the Hessian [[2a, b], [b, 2c]].
+  Mat2<S> H;
+  H << S(2) * q[0], q[1], q[1], S(2) * q[2];
+  Eigen::SelfAdjointEigenSolver<Mat2<S>> eig(H);
+  Vec2<S> k = eig.eigenvalues();
+  Mat2<S> V = eig.eigenvectors();
+  if (std::abs(k[0]) > std::abs(k[1])) {  // canonical |kx| <= |ky|
+    std::swap(k[0], k[1]);
+    V.col(0).swap(V.col(1));
+  }
+  // Frame: tilted normal from the slope (d, e) at the line, x along the first principal direction.
+  const Vec3<S> z_new = F * Vec3<S>(-q[3], -q[4], S(1)).normalized();
+  Vec3<S> x_new = F * Vec3<S>(V(0, 0), V(1, 0), S(0));
+  x_new = (x_new - x_new.dot(z_new) * z_new).normalized();
+  state.rotation.col(0) = x_new;
+  state.rotation.col(1) = z_new.cross(x_new);
+  state.rotation.col(2) = z_new;
+  state.apex = q[5] * nrm;
+
+  // Project (kx, ky) onto the model's curvature parameters by least squares
+  // on the x and y rows: kz does not show in the apex curvature.
+  const Eigen::Matrix<S, 3, 2>& M = model.curvature_map;
+  Vec2<S> ab = Vec2<S>::Zero();
+  for (int j = 0; j < 2; ++j) {
+    const S norm2 = M.col(j).template head<2>().squaredNorm();
+    if (norm2 > S(0)) ab[j] = M.col(j).template head<2>().dot(k) / norm2;
+  }
+  state.k = M * ab;
+  return state;
+}
+
+}  // namespace cpatch
