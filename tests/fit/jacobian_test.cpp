@@ -29,8 +29,11 @@ void check_jacobian(SurfaceType type, CentreMode mode) {
 
   ResidualScratch<double> w;
   detail::ParaboloidProblem<double, P> problem(set, model, n0, o, w, 0.04);
+  Eigen::Matrix<double, Eigen::Dynamic, 8> jac;
+  problem.jacobian_out = &jac;
   NormalEquations<double, P> ne;
   ASSERT_TRUE(problem.evaluate(state, ne));
+  problem.jacobian_out = nullptr;
 
   auto residual = [&](const ModelState<double>& st, int i) {
     return weighted_algebraic_residual<double, double>(st.k, st.rotation, st.apex, set.point(i), set.covariance(i));
@@ -45,13 +48,23 @@ void check_jacobian(SurfaceType type, CentreMode mode) {
     const auto plus = problem.retract(state, e), minus = problem.retract(state, -e);
     for (int i = 0; i < set.size; ++i) {
       const double numeric = (residual(plus, i) - residual(minus, i)) / (2 * h[j]);
-      const double analytic = w.jacobian(i, j);
+      const double analytic = jac(i, j);
       EXPECT_NEAR(analytic, numeric, 1e-6 * (std::abs(numeric) + 1.0))
           << "parameter " << j << " point " << i << " type " << to_string(type);
     }
   }
-  // The batch residual equals the generic functor's.
-  for (int i = 0; i < set.size; ++i) EXPECT_NEAR(w.r[i], residual(state, i), 1e-12 * (1 + std::abs(w.r[i])));
+  // The fused kernel's cost and gradient equal the generic functor's.
+  double cost = 0;
+  Eigen::Matrix<double, P, 1> jtr = Eigen::Matrix<double, P, 1>::Zero();
+  for (int i = 0; i < set.size; ++i) {
+    const double r = residual(state, i);
+    cost += r * r;
+    jtr += jac.row(i).template head<P>().transpose() * r;
+  }
+  EXPECT_NEAR(ne.cost, cost, 1e-12 * cost);
+  EXPECT_LT((ne.jtr - jtr).norm(), 1e-10 * (1 + jtr.norm()));
+  // Padding rows contribute nothing.
+  for (int i = set.size; i < set.padded_size(); ++i) EXPECT_EQ(jac.row(i).norm(), 0.0);
 }
 
 TEST(Jacobian, MatchesFiniteDifferencesOnTheNormalLine) {

@@ -85,7 +85,10 @@ struct FitOptions {
   int max_iterations = 50;             ///< >= 1
   double initial_lambda = 1e-3;        ///< > 0
   double lambda_factor = 10.0;         ///< > 1
-  double function_tolerance = 1e-10;   ///< stop when the relative cost decrease is below this
+  /// Stop when the relative cost decrease (actual, or predicted for the next
+  /// step) is below this. The cost is a chi-square, so 1e-6 of it moves the
+  /// parameters by far less than their standard deviation.
+  double function_tolerance = 1e-6;
   double parameter_tolerance = 1e-10;  ///< stop when every step is below this, relative to its scale
 
   bool compute_covariance = true;  ///< fill FitResult::covariance (one 8x8 inverse)

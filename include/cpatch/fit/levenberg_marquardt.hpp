@@ -19,7 +19,10 @@
 /// ```
 /// Damping is Marquardt's: (J^T J + lambda diag(J^T J)) step = -J^T r. A
 /// step is accepted when it lowers the cost; lambda shrinks by `factor` on
-/// success and grows on failure.
+/// success and grows on failure. It stops when the relative cost decrease,
+/// actual or predicted by the Gauss-Newton model, falls below the function
+/// tolerance, when every step is below the parameter tolerance relative to
+/// the problem's scale, or when the cost vanishes.
 
 #include <algorithm>
 #include <array>
@@ -37,7 +40,7 @@ struct LmSettings {
   int max_iterations = 50;
   double initial_lambda = 1e-3;
   double lambda_factor = 10.0;
-  double function_tolerance = 1e-10;
+  double function_tolerance = 1e-6;
   double parameter_tolerance = 1e-10;
 };
 
@@ -76,9 +79,11 @@ bool damped_step(const NormalEquations<S, P>& ne, const std::array<bool, static_
       A(j, j) *= S(1) + lambda;
     }
   }
-  const Eigen::LDLT<Eigen::Matrix<S, P, P>> ldlt(A);
-  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > S(0)).all()) return false;
-  step = ldlt.solve(b);
+  // J^T J is positive semidefinite and the damping makes it definite on the
+  // free parameters, so Cholesky suffices (and is cheaper than pivoted LDLT).
+  const Eigen::LLT<Eigen::Matrix<S, P, P>> llt(A);
+  if (llt.info() != Eigen::Success) return false;
+  step = llt.solve(b);
   return step.allFinite();
 }
 
@@ -102,6 +107,10 @@ LmSummary<typename Problem::Scalar> levenberg_marquardt(
     return summary;
   }
   S lambda = S(settings.initial_lambda);
+  // Tolerances below what the scalar can resolve would only burn iterations.
+  const S eps = std::numeric_limits<S>::epsilon();
+  const S ftol = std::max(S(settings.function_tolerance), S(100) * eps);
+  const S xtol = std::max(S(settings.parameter_tolerance), S(10) * eps);
   NormalEquations<S, P> trial_ne;
   Eigen::Matrix<S, P, 1> step;
   for (int it = 1; it <= settings.max_iterations; ++it) {
@@ -114,9 +123,19 @@ LmSummary<typename Problem::Scalar> levenberg_marquardt(
       }
       continue;
     }
-    const bool small_step = ((step.array().abs() - S(settings.parameter_tolerance) * scale.array()) <= S(0)).all();
+    const bool small_step = ((step.array().abs() - xtol * scale.array()) <= S(0)).all();
+    // The Gauss-Newton model's predicted decrease. Once it is below the
+    // function tolerance the step cannot matter (for a chi-square cost it is
+    // a fraction of a standard deviation in every parameter), so stop
+    // without spending an evaluation on verifying it.
+    const S predicted = -step.dot(ne.jtr) - S(0.5) * step.dot(ne.jtj * step);
+    if (predicted <= ftol * ne.cost && lambda <= S(1e-2)) {
+      summary.termination = LmTermination::kFunctionTolerance;
+      return summary;
+    }
     typename Problem::State trial = problem.retract(state, step);
-    if (problem.evaluate(trial, trial_ne) && trial_ne.cost < ne.cost) {
+    const bool ok = problem.evaluate(trial, trial_ne);
+    if (ok && trial_ne.cost < ne.cost) {
       const S decrease = (ne.cost - trial_ne.cost) / ne.cost;
       state = trial;
       ne = trial_ne;
@@ -130,7 +149,7 @@ LmSummary<typename Problem::Scalar> levenberg_marquardt(
         summary.termination = LmTermination::kParameterTolerance;
         return summary;
       }
-      if (decrease <= S(settings.function_tolerance)) {
+      if (decrease <= ftol) {
         summary.termination = LmTermination::kFunctionTolerance;
         return summary;
       }

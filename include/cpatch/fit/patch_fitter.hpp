@@ -68,8 +68,8 @@ class ParaboloidProblem {
   }
 
   bool evaluate(const State& s, NormalEquations<S, P>& ne) {
-    return evaluate_algebraic<S, P>(set_, model_, s, n0_, options_.robust_loss, S(options_.robust_scale), scratch_,
-                                    ne);
+    return evaluate_algebraic<S, P>(set_, model_, s, n0_, options_.robust_loss, S(options_.robust_scale), ne,
+                                    jacobian_out);
   }
 
   State retract(const State& s, const Eigen::Matrix<S, P, 1>& step) const {
@@ -105,7 +105,13 @@ class ParaboloidProblem {
         A(j, j) = S(1);
       }
     }
-    Eigen::Matrix<S, P, P> cov = Eigen::LDLT<Eigen::Matrix<S, P, P>>(A).solve(Eigen::Matrix<S, P, P>::Identity());
+    // A small fixed-size SPD inverse: through Cholesky, one column at a time
+    // (a matrix right-hand side would take Eigen's blocked TRSM path).
+    const Eigen::LLT<Eigen::Matrix<S, P, P>> llt(A);
+    Eigen::Matrix<S, P, P> cov = Eigen::Matrix<S, P, P>::Zero();
+    if (llt.info() == Eigen::Success) {
+      for (int j = 0; j < P; ++j) cov.col(j) = llt.solve(Eigen::Matrix<S, P, 1>::Unit(j));
+    }
     for (int j = 0; j < P; ++j) {
       if (!free_[j]) {
         cov.row(j).setZero();
@@ -131,6 +137,10 @@ class ParaboloidProblem {
   ResidualScratch<S>& scratch_;
   S radius_;
   std::array<bool, P> free_{};
+
+ public:
+  /// When set, evaluate() also stores the weighted Jacobian rows (tests).
+  Eigen::Matrix<S, Eigen::Dynamic, 8>* jacobian_out = nullptr;
 };
 
 /// Re-expresses the state (and the covariance) in the frame R' = R M, where
@@ -273,7 +283,7 @@ FitResult<S> finish_patch(FitWorkspace<S>& ws, ModelState<S> state, Eigen::Matri
   if (state.rotation.col(2).dot(viewpoint - state.apex) < S(0)) {
     change_frame<S>(state, cov, Vec3<S>(S(1), S(-1), S(-1)).asDiagonal(), -Mat2<S>::Identity());
   }
-  evaluate_local(ws.points, state, ws.scratch);
+  local_coordinates(ws.points, state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
   const BoundaryFit<S> b = fit_boundary(ws.scratch.xl, ws.scratch.yl, n, type, o.bound_type, S(o.bound_containment));
   state.apex += state.rotation * Vec3<S>(b.apex_shift.x(), b.apex_shift.y(), S(0));  // along invariant directions
   if (b.spin != S(0)) {
@@ -304,12 +314,11 @@ FitResult<S> fit_gathered(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, co
   const int n = ws.points.size;
   const Vec3<S> n0 = plane.normal();
   const Vec3<S> viewpoint = o.viewpoint.cast<S>() - ws.points.origin;
-  ws.scratch.reserve(n);
   const bool automatic = !o.surface_type.has_value();
   SurfaceType type = o.surface_type.value_or(SurfaceType::kEllipticParaboloid);
   SurfaceModel<S> model = surface_model<S>(type, o.centre);
   ModelState<S> state = quadric_initial_state(ws.points, plane, model);
-  evaluate_local(ws.points, state, ws.scratch);
+  local_coordinates(ws.points, state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
   S radius = std::max(span_radius(ws.scratch, n), S(1e-6));
 
   NormalEquations<S, P> ne;
@@ -323,7 +332,7 @@ FitResult<S> fit_gathered(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, co
   swap_to_canonical(state, cov);
 
   if (automatic) {
-    evaluate_local(ws.points, state, ws.scratch);
+    local_coordinates(ws.points, state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
     radius = std::max(span_radius(ws.scratch, n), S(1e-6));
     type = decide_surface_type(state.k.x(), state.k.y(), radius, S(o.type_tolerance));
     if (type != SurfaceType::kEllipticParaboloid && type != SurfaceType::kHyperbolicParaboloid) {

@@ -19,6 +19,19 @@ namespace cpatch {
 template <typename S>
 using ArrayX = Eigen::Array<S, Eigen::Dynamic, 1>;
 
+namespace detail {
+/// Lanes per block of the vectorised kernels: one 512-bit register where the
+/// target has them, else 256 bits (two SSE registers on baseline x86-64).
+template <typename S>
+constexpr int simd_lanes() {
+#if defined(__AVX512F__)
+  return 64 / static_cast<int>(sizeof(S));
+#else
+  return 32 / static_cast<int>(sizeof(S));
+#endif
+}
+}  // namespace detail
+
 /// Gathered points relative to an origin (the weighted centroid, for
 /// precision in float), with their covariances as six arrays.
 template <typename S>
@@ -27,10 +40,25 @@ struct PointSet {
   Vec3<S> origin = Vec3<S>::Zero();     ///< sensor-frame point the coordinates are relative to
   ArrayX<S> x, y, z;                    ///< sensor-frame coordinates minus origin [m]
   ArrayX<S> sxx, sxy, sxz, syy, syz, szz;  ///< covariance entries [m^2]
+  /// 1 for the `size` points, 0 for the padding after them: the arrays are
+  /// padded to a multiple of kLanes with harmless entries (origin, identity
+  /// covariance) so the vectorised kernels run whole blocks.
+  ArrayX<S> valid;
+
+  static constexpr int kLanes = detail::simd_lanes<S>();
+  int padded_size() const { return (size + kLanes - 1) / kLanes * kLanes; }
 
   void reserve(int capacity) {
-    if (x.size() >= capacity) return;
-    for (ArrayX<S>* a : {&x, &y, &z, &sxx, &sxy, &sxz, &syy, &syz, &szz}) a->resize(capacity);
+    const int padded = (capacity + kLanes - 1) / kLanes * kLanes;
+    if (x.size() >= padded) return;
+    for (ArrayX<S>* a : {&x, &y, &z, &sxx, &sxy, &sxz, &syy, &syz, &szz, &valid}) a->resize(padded);
+  }
+  /// Fills the padding after `size` (call after changing `size`).
+  void pad() {
+    const int n = size, m = padded_size() - size;
+    valid.head(n).setOnes();
+    for (ArrayX<S>* a : {&x, &y, &z, &sxy, &sxz, &syz, &valid}) a->segment(n, m).setZero();
+    for (ArrayX<S>* a : {&sxx, &syy, &szz}) a->segment(n, m).setOnes();
   }
   Vec3<S> point(int i) const { return {x[i], y[i], z[i]}; }
   Mat3<S> covariance(int i) const {
@@ -106,6 +134,7 @@ GatherCounts gather_points(Span<const Vec3<P>> points, Span<const Mat3<S>> covar
     counts.subsampled_out = set.size - max_points;
     set.size = max_points;
   }
+  set.pad();
   if (set.size > 0) {
     // Relative coordinates keep float fits precise far from the sensor.
     set.origin = Vec3<S>(set.x[0], set.y[0], set.z[0]);
@@ -125,6 +154,7 @@ void recentre(PointSet<S>& set, const Vec3<S>& new_origin) {
   set.y.head(n) -= d.y();
   set.z.head(n) -= d.z();
   set.origin = new_origin;
+  set.pad();
 }
 
 }  // namespace cpatch

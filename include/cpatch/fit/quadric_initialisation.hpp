@@ -15,9 +15,48 @@
 #include <Eigen/Eigenvalues>
 
 #include "cpatch/fit/plane_fit.hpp"
+#include "cpatch/fit/residual_evaluation.hpp"
 #include "cpatch/fit/surface_model.hpp"
 
 namespace cpatch {
+
+/// Weighted normal equations of the height-field quadric in the plane frame,
+/// phi = (x^2, xy, y^2, x, y, 1), weights 1 / (n^T Sigma n). Vectorised over
+/// blocks of points like the residual kernel.
+template <typename S>
+void accumulate_quadric_normal_equations(const PointSet<S>& set, const PlaneEstimate<S>& plane,
+                                         Eigen::Matrix<S, 6, 6>& A, Eigen::Matrix<S, 6, 1>& b) {
+  constexpr int L = detail::simd_lanes<S>();
+  using V = Eigen::Array<S, L, 1>;
+  const Mat3<S>& F = plane.frame;
+  const Vec3<S> n = plane.normal();
+  V acc[21], accb[6];
+  for (auto& a : acc) a.setZero();
+  for (auto& a : accb) a.setZero();
+  for (int i = 0; i < set.padded_size(); i += L) {
+    const V x0 = V::Map(set.x.data() + i), y0 = V::Map(set.y.data() + i), z0 = V::Map(set.z.data() + i);
+    const V x = F(0, 0) * x0 + F(1, 0) * y0 + F(2, 0) * z0;
+    const V y = F(0, 1) * x0 + F(1, 1) * y0 + F(2, 1) * z0;
+    const V z = F(0, 2) * x0 + F(1, 2) * y0 + F(2, 2) * z0;
+    const V var = n.x() * n.x() * V::Map(set.sxx.data() + i) + n.y() * n.y() * V::Map(set.syy.data() + i) +
+                  n.z() * n.z() * V::Map(set.szz.data() + i) +
+                  S(2) * (n.x() * n.y() * V::Map(set.sxy.data() + i) + n.x() * n.z() * V::Map(set.sxz.data() + i) +
+                          n.y() * n.z() * V::Map(set.syz.data() + i));
+    const V w = V::Map(set.valid.data() + i) / var;
+    const V phi[6] = {x * x, x * y, y * y, x, y, V::Ones()};
+    int k = 0;
+    for (int r = 0; r < 6; ++r) {
+      const V wr = w * phi[r];
+      accb[r] += wr * z;
+      for (int c = r; c < 6; ++c) acc[k++] += wr * phi[c];
+    }
+  }
+  int k = 0;
+  for (int r = 0; r < 6; ++r) {
+    b[r] = accb[r].sum();
+    for (int c = r; c < 6; ++c) A(r, c) = A(c, r) = acc[k++].sum();
+  }
+}
 
 /// The initial state for `model`: the plane's frame turned to the principal
 /// directions and tilted to the slope at the normal line, the apex at height
@@ -32,23 +71,12 @@ ModelState<S> quadric_initial_state(const PointSet<S>& set, const PlaneEstimate<
   state.apex.setZero();
   if (model.type == SurfaceType::kPlane) return state;
 
-  const int n = set.size;
-  const Mat3<S>& F = plane.frame;
-  const Vec3<S> nrm = plane.normal();
-  Eigen::Matrix<S, 6, 6> A = Eigen::Matrix<S, 6, 6>::Zero();
-  Eigen::Matrix<S, 6, 1> b = Eigen::Matrix<S, 6, 1>::Zero();
-  for (int i = 0; i < n; ++i) {
-    const Vec3<S> p = F.transpose() * Vec3<S>(set.x[i], set.y[i], set.z[i]);
-    const Mat3<S> c = set.covariance(i);
-    const S w = S(1) / nrm.dot(c * nrm);  // 1 / variance along the normal
-    Eigen::Matrix<S, 6, 1> phi;
-    phi << p.x() * p.x(), p.x() * p.y(), p.y() * p.y(), p.x(), p.y(), S(1);
-    A.template selfadjointView<Eigen::Lower>().rankUpdate(phi, w);
-    b += w * p.z() * phi;
-  }
-  const Eigen::LDLT<Eigen::Matrix<S, 6, 6>> ldlt(A.template selfadjointView<Eigen::Lower>());
-  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > S(0)).all()) return state;
-  const Eigen::Matrix<S, 6, 1> q = ldlt.solve(b);
+  Eigen::Matrix<S, 6, 6> A;
+  Eigen::Matrix<S, 6, 1> b;
+  accumulate_quadric_normal_equations(set, plane, A, b);
+  const Eigen::LLT<Eigen::Matrix<S, 6, 6>> llt(A);
+  if (llt.info() != Eigen::Success) return state;
+  const Eigen::Matrix<S, 6, 1> q = llt.solve(b);
   if (!q.allFinite()) return state;
 
   // Principal curvatures and directions from the Hessian [[2a, b], [b, 2c]].
@@ -62,6 +90,8 @@ ModelState<S> quadric_initial_state(const PointSet<S>& set, const PlaneEstimate<
     V.col(0).swap(V.col(1));
   }
   // Frame: tilted normal from the slope (d, e) at the line, x along the first principal direction.
+  const Mat3<S>& F = plane.frame;
+  const Vec3<S> nrm = plane.normal();
   const Vec3<S> z_new = F * Vec3<S>(-q[3], -q[4], S(1)).normalized();
   Vec3<S> x_new = F * Vec3<S>(V(0, 0), V(1, 0), S(0));
   x_new = (x_new - x_new.dot(z_new) * z_new).normalized();

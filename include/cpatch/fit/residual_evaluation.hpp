@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Core>
 
@@ -35,145 +36,170 @@ struct NormalEquations {
   S cost = S(0);  ///< sum of rho(r_i^2)
 };
 
-/// Per-point scratch arrays, grown once and reused.
+/// Per-point scratch arrays of a fit, grown once and reused.
 template <typename S>
 struct ResidualScratch {
-  ArrayX<S> xl, yl, zl, r, h, inv, glx, gly, glz, ulx, uly, ulz, t0, t1, t2;
-  Eigen::Matrix<S, Eigen::Dynamic, 8> jacobian;
-
-  void reserve(int n) {
-    if (xl.size() >= n) return;
-    for (ArrayX<S>* a : {&xl, &yl, &zl, &r, &h, &inv, &glx, &gly, &glz, &ulx, &uly, &ulz, &t0, &t1, &t2}) a->resize(n);
-    jacobian.resize(n, 8);
-  }
+  ArrayX<S> xl, yl, zl;  ///< local coordinates of the points
 };
-
-/// rho(s) and sqrt(rho'(s)) of a robust loss at s = r^2 (c = knee, in sigmas).
-template <typename S>
-void robust_loss(RobustLoss loss, S c, const ArrayX<S>& r2, ArrayX<S>& rho, ArrayX<S>& sqrt_drho, int n) {
-  switch (loss) {
-    case RobustLoss::kNone:
-      rho.head(n) = r2.head(n);
-      sqrt_drho.head(n).setOnes();
-      return;
-    case RobustLoss::kHuber: {
-      const S c2 = c * c;
-      for (int i = 0; i < n; ++i) {
-        const S s = r2[i];
-        if (s <= c2) {
-          rho[i] = s;
-          sqrt_drho[i] = S(1);
-        } else {
-          const S a = std::sqrt(s);
-          rho[i] = S(2) * c * a - c2;
-          sqrt_drho[i] = std::sqrt(c / a);
-        }
-      }
-      return;
-    }
-    case RobustLoss::kCauchy: {
-      const S c2 = c * c;
-      rho.head(n) = c2 * (S(1) + r2.head(n) / c2).log();
-      sqrt_drho.head(n) = (S(1) + r2.head(n) / c2).rsqrt();
-      return;
-    }
-  }
-}
-
-/// Transforms the point set into the frame of `state` and computes f, the
-/// weight 1/sigma and the auxiliary arrays the Jacobian needs.
-template <typename S>
-void evaluate_local(const PointSet<S>& set, const ModelState<S>& state, ResidualScratch<S>& w) {
-  const int n = set.size;
-  const Mat3<S>& R = state.rotation;
-  const S kx = state.k.x(), ky = state.k.y(), kz = state.k.z();
-  const auto dx = set.x.head(n) - state.apex.x();
-  const auto dy = set.y.head(n) - state.apex.y();
-  const auto dz = set.z.head(n) - state.apex.z();
-  w.xl.head(n) = R(0, 0) * dx + R(1, 0) * dy + R(2, 0) * dz;
-  w.yl.head(n) = R(0, 1) * dx + R(1, 1) * dy + R(2, 1) * dz;
-  w.zl.head(n) = R(0, 2) * dx + R(1, 2) * dy + R(2, 2) * dz;
-  const auto xl = w.xl.head(n), yl = w.yl.head(n), zl = w.zl.head(n);
-  w.glx.head(n) = S(2) * kx * xl;
-  w.gly.head(n) = S(2) * ky * yl;
-  w.glz.head(n) = S(2) * kz * zl - S(2);
-  const auto glx = w.glx.head(n), gly = w.gly.head(n), glz = w.glz.head(n);
-  // g in the sensor frame, then u = Sigma g (t0..t2 hold g_s, then u_s).
-  w.t0.head(n) = R(0, 0) * glx + R(0, 1) * gly + R(0, 2) * glz;
-  w.t1.head(n) = R(1, 0) * glx + R(1, 1) * gly + R(1, 2) * glz;
-  w.t2.head(n) = R(2, 0) * glx + R(2, 1) * gly + R(2, 2) * glz;
-  const auto gx = w.t0.head(n), gy = w.t1.head(n), gz = w.t2.head(n);
-  w.ulx.head(n) = set.sxx.head(n) * gx + set.sxy.head(n) * gy + set.sxz.head(n) * gz;  // u_s for now
-  w.uly.head(n) = set.sxy.head(n) * gx + set.syy.head(n) * gy + set.syz.head(n) * gz;
-  w.ulz.head(n) = set.sxz.head(n) * gx + set.syz.head(n) * gy + set.szz.head(n) * gz;
-  w.inv.head(n) = (gx * w.ulx.head(n) + gy * w.uly.head(n) + gz * w.ulz.head(n)).rsqrt();
-  // u_l = R^T u_s (g_s is no longer needed, so t0..t2 are reused).
-  w.t0.head(n) = R(0, 0) * w.ulx.head(n) + R(1, 0) * w.uly.head(n) + R(2, 0) * w.ulz.head(n);
-  w.t1.head(n) = R(0, 1) * w.ulx.head(n) + R(1, 1) * w.uly.head(n) + R(2, 1) * w.ulz.head(n);
-  w.t2.head(n) = R(0, 2) * w.ulx.head(n) + R(1, 2) * w.uly.head(n) + R(2, 2) * w.ulz.head(n);
-  w.ulx.swap(w.t0);
-  w.uly.swap(w.t1);
-  w.ulz.swap(w.t2);
-  w.r.head(n) = (kx * xl * xl + ky * yl * yl + kz * zl * zl - S(2) * zl) * w.inv.head(n);
-  w.h.head(n) = S(0.5) * w.r.head(n) * w.inv.head(n);  // f / (2 sigma^2)
-}
 
 /// Cost, J^T J and J^T r of the algebraic residual at `state` (P = 6 for the
 /// normal-line centre, 8 for a free centre; `n0` is the fixed normal line's
 /// direction). Returns false if the cost is not finite.
+///
+/// One fused pass over blocks of points held in SIMD registers (fixed-size
+/// Eigen arrays): the per-point arithmetic and the accumulation of the
+/// normal equations never touch memory, and the sums have a fixed order, so
+/// results are identical from run to run. With `jacobian_out` the weighted
+/// rows are also stored (tests use it).
+namespace detail {
+
+/// The fused kernel; kHasKz is false for the paraboloids (kz = 0), which
+/// removes a sixth of the arithmetic.
+template <typename S, int P, bool kHasKz>
+bool evaluate_algebraic_kernel(const PointSet<S>& set, const SurfaceModel<S>& model, const ModelState<S>& state,
+                               const Vec3<S>& n0, RobustLoss loss, S loss_scale, NormalEquations<S, P>& ne,
+                               Eigen::Matrix<S, Eigen::Dynamic, 8>* jacobian_out) {
+  constexpr int L = simd_lanes<S>();
+  static_assert(PointSet<S>::kLanes % L == 0, "padding must cover whole blocks");
+  using V = Eigen::Array<S, L, 1>;
+  const Mat3<S>& R = state.rotation;
+  const S kx = state.k.x(), ky = state.k.y(), kz = kHasKz ? state.k.z() : S(0);
+  const Vec3<S> m = R.transpose() * n0;
+  const auto& A = model.curvature_map;
+  constexpr int kPairs = P * (P + 1) / 2;
+  V acc_jtj[kPairs], acc_jtr[P], acc_cost = V::Zero();
+  for (auto& a : acc_jtj) a.setZero();
+  for (auto& a : acc_jtr) a.setZero();
+  const int padded = set.padded_size();
+  if (jacobian_out && jacobian_out->rows() < padded) jacobian_out->resize(padded, 8);
+
+  for (int b = 0; b < padded; b += L) {
+    const V dx = V::Map(set.x.data() + b) - state.apex.x();
+    const V dy = V::Map(set.y.data() + b) - state.apex.y();
+    const V dz = V::Map(set.z.data() + b) - state.apex.z();
+    const V xl = R(0, 0) * dx + R(1, 0) * dy + R(2, 0) * dz;
+    const V yl = R(0, 1) * dx + R(1, 1) * dy + R(2, 1) * dz;
+    const V zl = R(0, 2) * dx + R(1, 2) * dy + R(2, 2) * dz;
+    const V glx = S(2) * kx * xl, gly = S(2) * ky * yl;
+    const V glz = kHasKz ? V(S(2) * kz * zl - S(2)) : V::Constant(S(-2));
+    const V gx = R(0, 0) * glx + R(0, 1) * gly + R(0, 2) * glz;
+    const V gy = R(1, 0) * glx + R(1, 1) * gly + R(1, 2) * glz;
+    const V gz = R(2, 0) * glx + R(2, 1) * gly + R(2, 2) * glz;
+    const V sxx = V::Map(set.sxx.data() + b), sxy = V::Map(set.sxy.data() + b), sxz = V::Map(set.sxz.data() + b);
+    const V syy = V::Map(set.syy.data() + b), syz = V::Map(set.syz.data() + b), szz = V::Map(set.szz.data() + b);
+    const V ux = sxx * gx + sxy * gy + sxz * gz;  // u = Sigma g, sensor frame
+    const V uy = sxy * gx + syy * gy + syz * gz;
+    const V uz = sxz * gx + syz * gy + szz * gz;
+    const V ulx = R(0, 0) * ux + R(1, 0) * uy + R(2, 0) * uz;  // u_l = R^T u
+    const V uly = R(0, 1) * ux + R(1, 1) * uy + R(2, 1) * uz;
+    const V ulz = R(0, 2) * ux + R(1, 2) * uy + R(2, 2) * uz;
+    V inv = (gx * ux + gy * uy + gz * uz).rsqrt() * V::Map(set.valid.data() + b);  // 0 on padding
+    const V f = kHasKz ? V(kx * xl * xl + ky * yl * yl + kz * zl * zl - S(2) * zl)
+                       : V(kx * xl * xl + ky * yl * yl - S(2) * zl);
+    V r = f * inv;
+    const V h = S(0.5) * r * inv;  // f / (2 sigma^2)
+    if (loss != RobustLoss::kNone) {
+      const V r2 = r.square(), c2 = V::Constant(loss_scale * loss_scale);
+      V rho, w;
+      if (loss == RobustLoss::kHuber) {
+        const V a = r2.sqrt();
+        rho = (r2 <= c2).select(r2, S(2) * loss_scale * a - c2);
+        w = (r2 <= c2).select(V::Ones(), (loss_scale / a.max(std::numeric_limits<S>::min())).sqrt());
+      } else {
+        rho = c2 * (S(1) + r2 / c2).log();
+        w = (S(1) + r2 / c2).rsqrt();
+      }
+      acc_cost += rho * V::Map(set.valid.data() + b);
+      r *= w;
+      inv *= w;  // scales every Jacobian column below
+    } else {
+      acc_cost += r.square();
+    }
+    // Jacobian columns (see the derivation at the top of this file), with
+    // (K u_l)_i = k_i u_i and the kz terms only for spheres and cylinders.
+    const V kux = kx * ulx, kuy = ky * uly;
+    const V h4 = S(4) * h;
+    const V bx = xl * (xl - h4 * ulx), by = yl * (yl - h4 * uly);
+    V J[P];
+    V rot_x = (gly * zl - glz * yl) - h * (S(2) * (gly * ulz - glz * uly) + S(4) * (kuy * zl));
+    V rot_y = (glz * xl - glx * zl) - h * (S(2) * (glz * ulx - glx * ulz) - S(4) * (kux * zl));
+    const V rot_z = (glx * yl - gly * xl) - h * (S(2) * (glx * uly - gly * ulx) + S(4) * (kux * yl - kuy * xl));
+    if constexpr (kHasKz) {
+      const V kuz = kz * ulz;
+      const V bz = zl * (zl - h4 * ulz);
+      J[0] = (A(0, 0) * bx + A(1, 0) * by + A(2, 0) * bz) * inv;
+      J[1] = (A(0, 1) * bx + A(1, 1) * by + A(2, 1) * bz) * inv;
+      rot_x += h4 * kuz * yl;
+      rot_y -= h4 * kuz * xl;
+      if constexpr (P == 6) {
+        J[5] = (h4 * (kux * m.x() + kuy * m.y() + kuz * m.z()) - (glx * m.x() + gly * m.y() + glz * m.z())) * inv;
+      } else {
+        J[5] = (h4 * kux - glx) * inv;
+        J[6] = (h4 * kuy - gly) * inv;
+        J[7] = (h4 * kuz - glz) * inv;
+      }
+    } else {
+      J[0] = (A(0, 0) * bx + A(1, 0) * by) * inv;
+      J[1] = (A(0, 1) * bx + A(1, 1) * by) * inv;
+      if constexpr (P == 6) {
+        J[5] = (h4 * (kux * m.x() + kuy * m.y()) - (glx * m.x() + gly * m.y() + glz * m.z())) * inv;
+      } else {
+        J[5] = (h4 * kux - glx) * inv;
+        J[6] = (h4 * kuy - gly) * inv;
+        J[7] = -glz * inv;
+      }
+    }
+    J[2] = rot_x * inv;
+    J[3] = rot_y * inv;
+    J[4] = rot_z * inv;
+    int k = 0;
+    for (int i = 0; i < P; ++i) {
+      acc_jtr[i] += J[i] * r;
+      for (int j = i; j < P; ++j) acc_jtj[k++] += J[i] * J[j];
+    }
+    if (jacobian_out) {
+      for (int i = 0; i < P; ++i) jacobian_out->col(i).template segment<L>(b) = J[i].matrix();
+    }
+  }
+  ne.cost = acc_cost.sum();
+  int k = 0;
+  for (int i = 0; i < P; ++i) {
+    ne.jtr[i] = acc_jtr[i].sum();
+    for (int j = i; j < P; ++j) ne.jtj(i, j) = ne.jtj(j, i) = acc_jtj[k++].sum();
+  }
+  return std::isfinite(ne.cost) && ne.jtj.allFinite() && ne.jtr.allFinite();
+}
+
+}  // namespace detail
+
 template <typename S, int P>
 bool evaluate_algebraic(const PointSet<S>& set, const SurfaceModel<S>& model, const ModelState<S>& state,
-                        const Vec3<S>& n0, RobustLoss loss, S loss_scale, ResidualScratch<S>& w,
-                        NormalEquations<S, P>& ne) {
+                        const Vec3<S>& n0, RobustLoss loss, S loss_scale, NormalEquations<S, P>& ne,
+                        Eigen::Matrix<S, Eigen::Dynamic, 8>* jacobian_out = nullptr) {
   static_assert(P == 6 || P == 8, "6 parameters (apex on the normal line) or 8 (free apex)");
+  if (is_paraboloid(model.type)) {
+    return detail::evaluate_algebraic_kernel<S, P, false>(set, model, state, n0, loss, loss_scale, ne, jacobian_out);
+  }
+  return detail::evaluate_algebraic_kernel<S, P, true>(set, model, state, n0, loss, loss_scale, ne, jacobian_out);
+}
+
+/// The points' coordinates in the frame of `state` (first `size` entries of
+/// x, y, z; used for the patch radius and the boundary).
+template <typename S>
+void local_coordinates(const PointSet<S>& set, const ModelState<S>& state, ArrayX<S>& x, ArrayX<S>& y, ArrayX<S>& z) {
   const int n = set.size;
-  w.reserve(n);
-  evaluate_local(set, state, w);
-  const S kx = state.k.x(), ky = state.k.y(), kz = state.k.z();
-  const auto xl = w.xl.head(n), yl = w.yl.head(n), zl = w.zl.head(n);
-  const auto glx = w.glx.head(n), gly = w.gly.head(n), glz = w.glz.head(n);
-  const auto ulx = w.ulx.head(n), uly = w.uly.head(n), ulz = w.ulz.head(n);
-  const auto h = w.h.head(n), inv = w.inv.head(n);
-  auto J = w.jacobian.topRows(n);
-
-  // Curvature columns: per-axis terms q_i (q_i - 4 h u_i), combined by the map.
-  w.t0.head(n) = xl * (xl - S(4) * h * ulx);
-  w.t1.head(n) = yl * (yl - S(4) * h * uly);
-  w.t2.head(n) = zl * (zl - S(4) * h * ulz);
-  for (int j = 0; j < 2; ++j) {
-    const auto& A = model.curvature_map;
-    J.col(j).array() = (A(0, j) * w.t0.head(n) + A(1, j) * w.t1.head(n) + A(2, j) * w.t2.head(n)) * inv;
+  if (x.size() < n) {
+    x.resize(n);
+    y.resize(n);
+    z.resize(n);
   }
-  // Rotation columns.
-  J.col(2).array() = ((gly * zl - glz * yl) - h * (S(2) * (gly * ulz - glz * uly) + S(4) * (ky * uly * zl - kz * ulz * yl))) * inv;
-  J.col(3).array() = ((glz * xl - glx * zl) - h * (S(2) * (glz * ulx - glx * ulz) + S(4) * (kz * ulz * xl - kx * ulx * zl))) * inv;
-  J.col(4).array() = ((glx * yl - gly * xl) - h * (S(2) * (glx * uly - gly * ulx) + S(4) * (kx * ulx * yl - ky * uly * xl))) * inv;
-  // Centre columns.
-  if constexpr (P == 6) {
-    const Vec3<S> m = state.rotation.transpose() * n0;
-    J.col(5).array() = (-(glx * m.x() + gly * m.y() + glz * m.z()) +
-                        S(4) * h * (kx * ulx * m.x() + ky * uly * m.y() + kz * ulz * m.z())) * inv;
-  } else {
-    J.col(5).array() = (-glx + S(4) * h * kx * ulx) * inv;
-    J.col(6).array() = (-gly + S(4) * h * ky * uly) * inv;
-    J.col(7).array() = (-glz + S(4) * h * kz * ulz) * inv;
-  }
-
-  // Robust reweighting (rows and residuals by sqrt(rho')).
-  auto r = w.r.head(n);
-  if (loss != RobustLoss::kNone) {
-    w.t0.head(n) = r.square();
-    robust_loss(loss, loss_scale, w.t0, w.t1, w.t2, n);
-    ne.cost = w.t1.head(n).sum();
-    r *= w.t2.head(n);
-    for (int j = 0; j < P; ++j) J.col(j).array() *= w.t2.head(n);
-  } else {
-    ne.cost = r.square().sum();
-  }
-  const auto Jp = J.template leftCols<P>();
-  ne.jtj.noalias() = Jp.transpose().lazyProduct(Jp);
-  ne.jtr.noalias() = Jp.transpose().lazyProduct(r.matrix());
-  return std::isfinite(ne.cost) && ne.jtj.allFinite() && ne.jtr.allFinite();
+  const Mat3<S>& R = state.rotation;
+  const auto dx = set.x.head(n) - state.apex.x();
+  const auto dy = set.y.head(n) - state.apex.y();
+  const auto dz = set.z.head(n) - state.apex.z();
+  x.head(n) = R(0, 0) * dx + R(1, 0) * dy + R(2, 0) * dz;
+  y.head(n) = R(0, 1) * dx + R(1, 1) * dy + R(2, 1) * dz;
+  z.head(n) = R(0, 2) * dx + R(1, 2) * dy + R(2, 2) * dz;
 }
 
 }  // namespace cpatch

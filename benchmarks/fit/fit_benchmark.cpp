@@ -1,0 +1,50 @@
+#include <benchmark/benchmark.h>
+
+#include "cpatch/fit/patch_fitter.hpp"
+#include "support/synthetic_patch.hpp"
+
+namespace cpatch {
+namespace {
+
+const SensorModel& kinect() {
+  static const SensorModel m = DisparityRangeError::kinect();
+  return m;
+}
+
+// The reference: ellipse-bounded elliptic paraboloid, radius 4 cm,
+// Kinect covariance weights at about 1 m; 64 different noisy neighbourhoods
+// cycled so the branch predictor cannot learn one.
+std::vector<testing::PatchSamples> neighbourhoods(int n) {
+  std::vector<testing::PatchSamples> v;
+  for (int i = 0; i < 64; ++i) v.push_back(testing::sample_patch(testing::reference_patch(), n, 100 + i, &kinect()));
+  return v;
+}
+
+template <typename S>
+void BM_Fit(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const auto data = neighbourhoods(n);
+  std::vector<std::vector<Vec3<S>>> pts(data.size());
+  std::vector<std::vector<Mat3<S>>> cov(data.size());
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    for (int j = 0; j < n; ++j) {
+      pts[i].push_back(data[i].points[j].cast<S>());
+      cov[i].push_back(data[i].covariances[j].cast<S>());
+    }
+  }
+  FitWorkspace<S> ws;
+  FitOptions o;
+  std::size_t i = 0, iterations = 0;
+  for (auto _ : state) {
+    const auto r = fit_patch<S, S>(Span<const Vec3<S>>(pts[i]), Span<const Mat3<S>>(cov[i]), o, ws);
+    benchmark::DoNotOptimize(r);
+    iterations += r.iterations;
+    i = (i + 1) % data.size();
+  }
+  state.counters["lm_iterations"] = benchmark::Counter(double(iterations), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK_TEMPLATE(BM_Fit, double)->Name("BM_Fit")->Arg(20)->Arg(50)->Arg(100)->Arg(200);
+BENCHMARK_TEMPLATE(BM_Fit, float)->Name("BM_Fit_float")->Arg(50);
+
+}  // namespace
+}  // namespace cpatch
