@@ -15,7 +15,9 @@ function(cpatch_add_gtest name)
   else()
     cpatch_configure_target(${name})
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "unit;${ARG_LABELS}")
+  # A list inside PROPERTIES must keep its semicolons escaped.
+  string(REPLACE ";" "\\;" labels "unit;${ARG_LABELS}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
 endfunction()
 
 # One folder per module; each owns its CMakeLists.txt.
