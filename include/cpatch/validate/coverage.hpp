@@ -1,0 +1,83 @@
+#pragma once
+/// \file
+/// Boundary coverage (patch_algorithms.md section 3): how much of the bound's
+/// area actually holds points. A grid of square cells is laid over the
+/// bound's extent; a cell is covered when it holds at least `min_fill` of
+/// the points a uniform spread over the bound would put in it (its expected
+/// count scaled by the fraction of the cell inside the bound). Coverage is
+/// the covered share of the bound's area: cells count by the fraction of
+/// them that lies inside the bound, so the thin slivers at a curved edge
+/// neither help nor hurt. Patches fitted across holes, edges and one-sided
+/// neighbourhoods score low; a uniformly sampled disk scores near 1.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "cpatch/core/patch.hpp"
+#include "cpatch/core/span.hpp"
+#include "cpatch/validate/validation_options.hpp"
+
+namespace cpatch {
+
+template <typename S>
+struct CoverageSummary {
+  S coverage = S(0);   ///< covered share of the bound area, [0, 1]
+  int cells = 0;       ///< cells that overlap the bound
+  int covered = 0;     ///< of those, cells holding enough points
+  int points_inside = 0;  ///< finite points whose projection lies inside the bound
+};
+
+/// Coverage of the bound of `patch` by the finite `points` (sensor frame).
+template <typename S, typename P>
+CoverageSummary<S> bound_coverage(const Patch<S>& patch, Span<const Vec3<P>> points, const ValidationOptions& o) {
+  constexpr int kMax = 32;
+  const Bound<S>& bound = patch.bound();
+  Vec2<S> lo = Vec2<S>::Zero(), hi = Vec2<S>::Zero();
+  bound.extent(lo, hi);
+  const S side0 = S(o.coverage_cell_fraction) * bound.equivalent_radius();
+  const int max_cells = std::clamp(o.coverage_max_cells, 1, kMax);
+  const int nx = std::clamp(static_cast<int>(std::ceil((hi.x() - lo.x()) / side0)), 1, max_cells);
+  const int ny = std::clamp(static_cast<int>(std::ceil((hi.y() - lo.y()) / side0)), 1, max_cells);
+  const S sx = (hi.x() - lo.x()) / S(nx), sy = (hi.y() - lo.y()) / S(ny);
+
+  std::array<int, kMax * kMax> count{};
+  CoverageSummary<S> out;
+  for (const auto& q : points) {
+    if (!q.allFinite()) continue;
+    const Vec3<S> l = patch.to_local(q.template cast<S>());
+    if (!bound.contains(l.x(), l.y())) continue;
+    const int ix = std::clamp(static_cast<int>((l.x() - lo.x()) / sx), 0, nx - 1);
+    const int iy = std::clamp(static_cast<int>((l.y() - lo.y()) / sy), 0, ny - 1);
+    ++count[iy * kMax + ix];
+    ++out.points_inside;
+  }
+  // Fraction of each cell inside the bound, from a 4x4 sample of its area.
+  constexpr int kSub = 4;
+  const S per_area = S(out.points_inside) * sx * sy / bound.area();  // expected points in a full cell
+  S area_total = S(0), area_covered = S(0);
+  for (int iy = 0; iy < ny; ++iy) {
+    for (int ix = 0; ix < nx; ++ix) {
+      int inside = 0;
+      for (int a = 0; a < kSub; ++a) {
+        for (int b = 0; b < kSub; ++b) {
+          const S x = lo.x() + (S(ix) + (S(a) + S(0.5)) / S(kSub)) * sx;
+          const S y = lo.y() + (S(iy) + (S(b) + S(0.5)) / S(kSub)) * sy;
+          inside += bound.contains(x, y) ? 1 : 0;
+        }
+      }
+      if (inside == 0) continue;
+      const S fraction = S(inside) / S(kSub * kSub);
+      ++out.cells;
+      area_total += fraction;
+      if (S(count[iy * kMax + ix]) >= S(o.coverage_min_fill) * per_area * fraction && out.points_inside > 0) {
+        ++out.covered;
+        area_covered += fraction;
+      }
+    }
+  }
+  out.coverage = area_total > S(0) ? area_covered / area_total : S(0);
+  return out;
+}
+
+}  // namespace cpatch

@@ -1,0 +1,108 @@
+#include "cpatch/validate/patch_validation.hpp"
+
+#include <gtest/gtest.h>
+
+#include "support/synthetic_patch.hpp"
+
+namespace cpatch {
+namespace {
+
+Patchd disk_patch(double k = 10.0) {
+  const Mat3d R = so3_exp(Vec3d(0.3, -0.2, 0.4)) * Mat3d(Vec3d(-1, 1, -1).asDiagonal());
+  return Patchd(Surface<double>::circular_paraboloid(k), Bound<double>::circle(0.04), RigidTransformd{R, Vec3d(0, 0, 1)});
+}
+
+// Points on a fine grid over the disk (about 1200), then a region removed.
+template <typename Keep>
+std::vector<Vec3d> disk_points(const Patchd& p, Keep keep) {
+  std::vector<Vec3d> out;
+  for (int i = -35; i <= 35; ++i) {
+    for (int j = -35; j <= 35; ++j) {
+      const double x = 0.04 * i / 35.0, y = 0.04 * j / 35.0;
+      if (p.bound().contains(x, y) && keep(x, y)) out.push_back(p.point_at(x, y));
+    }
+  }
+  return out;
+}
+
+TEST(Coverage, FullDiskHoleAndHalfDisk) {
+  const Patchd p = disk_patch();
+  const ValidationOptions o;
+  const auto full = disk_points(p, [](double, double) { return true; });
+  const auto hole = disk_points(p, [](double x, double y) { return x * x + y * y > 0.02 * 0.02; });  // 25 % of the area
+  const auto half = disk_points(p, [](double x, double) { return x > 0; });
+  const double c_full = bound_coverage(p, Span<const Vec3d>(full), o).coverage;
+  const double c_hole = bound_coverage(p, Span<const Vec3d>(hole), o).coverage;
+  const double c_half = bound_coverage(p, Span<const Vec3d>(half), o).coverage;
+  // Cell resolution is r/2, so the hole's and the half's edges blur by
+  // about one cell: +-0.1 around the area fractions.
+  EXPECT_GT(c_full, 0.97);
+  EXPECT_NEAR(c_hole, 0.75, 0.1);
+  EXPECT_NEAR(c_half, 0.5, 0.1);
+  EXPECT_TRUE(validate_patch(p, Span<const Vec3d>(full), o).accepted());
+  EXPECT_EQ(validate_patch(p, Span<const Vec3d>(half), o).verdict, PatchVerdict::kCoverageTooLow);
+}
+
+TEST(Coverage, RandomUniformSamplesOf50PointsMostlyPass) {
+  // 50 uniform points put ~4 in each full r/2 cell; Poisson gaps leave some
+  // cells short, so coverage of a complete neighbourhood is typically ~0.9
+  // and should pass the 0.75 threshold in nearly every draw.
+  const Patchd p = disk_patch();
+  int pass = 0;
+  for (int t = 0; t < 200; ++t) {
+    const auto s = testing::sample_patch(p, 50, 40 + t);
+    pass += bound_coverage(p, Span<const Vec3d>(s.points), ValidationOptions{}).coverage >= 0.75 ? 1 : 0;
+  }
+  EXPECT_GT(pass, 190);
+}
+
+TEST(Residual, IsExactDistanceToTheSurface) {
+  const Patchd p = disk_patch();
+  auto pts = disk_points(p, [](double, double) { return true; });
+  EXPECT_LT(surface_residual(p, Span<const Vec3d>(pts)).rms, 1e-12);
+  // Move every point 3 mm along its own surface normal: the residual is 3 mm
+  // exactly (the offset stays below the 10 cm radius of curvature).
+  for (auto& q : pts) {
+    const Vec3d l = p.to_local(q);
+    q += 0.003 * p.normal_at(l.x(), l.y());
+  }
+  const auto r = surface_residual(p, Span<const Vec3d>(pts));
+  EXPECT_NEAR(r.rms, 0.003, 1e-9);
+  EXPECT_NEAR(r.max, 0.003, 1e-9);
+}
+
+TEST(Validation, VerdictsNameTheFailedTest) {
+  const Patchd p = disk_patch();
+  auto pts = disk_points(p, [](double, double) { return true; });
+  ValidationOptions o;
+  EXPECT_TRUE(validate_patch(p, Span<const Vec3d>(pts), o).accepted());
+
+  o.max_residual = 1e-3;
+  for (std::size_t i = 0; i < pts.size(); i += 2) pts[i] += p.normal() * 0.004;
+  auto v = validate_patch(p, Span<const Vec3d>(pts), o);
+  EXPECT_EQ(v.verdict, PatchVerdict::kResidualTooLarge);
+  EXPECT_NE(v.describe(o).find("residual"), std::string::npos);
+
+  // |k| = 60 1/m over a 4 cm bound: 60 > 1.5 / 0.04 = 37.5.
+  const Patchd tight = disk_patch(60.0);
+  const auto tp = disk_points(tight, [](double, double) { return true; });
+  v = validate_patch(tight, Span<const Vec3d>(tp), ValidationOptions{});
+  EXPECT_EQ(v.verdict, PatchVerdict::kCurvatureTooHigh);
+  EXPECT_NEAR(v.curvature_limit, 37.5, 1e-9);
+}
+
+TEST(Validation, BadInput) {
+  const Patchd p = disk_patch();
+  const std::vector<Vec3d> none;
+  EXPECT_EQ(validate_patch(p, Span<const Vec3d>(none), ValidationOptions{}).verdict, PatchVerdict::kNoPoints);
+  const std::vector<Vec3d> nan(10, Vec3d(std::nan(""), 0, 1));
+  EXPECT_EQ(validate_patch(p, Span<const Vec3d>(nan), ValidationOptions{}).verdict, PatchVerdict::kNoPoints);
+  ValidationOptions bad;
+  bad.min_coverage = 2;
+  const auto v = validate_patch(p, Span<const Vec3d>(nan), bad);
+  EXPECT_EQ(v.verdict, PatchVerdict::kInvalidOptions);
+  EXPECT_NE(v.describe(bad).find("min_coverage"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace cpatch
