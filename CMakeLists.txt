@@ -10,7 +10,7 @@ endif()
 
 option(CPATCH_BUILD_PCL "Build cpatch::pcl (PCD I/O, PCL adapters)" ON)
 option(CPATCH_BUILD_CERES "Build cpatch::ceres (Ceres residuals and solver backend)" ON)
-option(CPATCH_BUILD_ROBOT "Build cpatch::robot_urdf (URDF loading through urdfdom)" ON)
+option(CPATCH_BUILD_ROBOT "Build cpatch::robot (URDF loading through urdfdom)" ON)
 option(CPATCH_BUILD_TOOLS "Build the cpatch command-line tool" ${CPATCH_TOP_LEVEL})
 option(CPATCH_BUILD_EXAMPLES "Build the example programs" ${CPATCH_TOP_LEVEL})
 option(CPATCH_BUILD_TESTS "Build the unit tests" ${CPATCH_TOP_LEVEL})
