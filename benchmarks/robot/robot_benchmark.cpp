@@ -1,12 +1,14 @@
 // Kinematics benchmarks on the COMAN-like upper body (10 DoF, seen from its
 // head sensor) and the Franka Panda (7 DoF).
 //
-// IK targets are valve-turning candidates: hand poses on the rim of a valve
-// of radius 0.15 m placed in front of the hand, every 5 degrees over +-60
-// degrees (about 1.3 cm apart), the way Step 12 sees neighbouring patches.
-// Cold = from the middle of the joint ranges; warm = from the previous
-// candidate's solution. Counters: `ok` = fraction converged within the
-// default tolerances (1e-4 m, 1e-3 rad) and limits, `iters` = mean steps.
+// Cold IK: targets are FK poses of 256 random in-limit configurations,
+// solved from the middle of the joint ranges. Warm IK: targets are
+// valve-turning candidates, hand poses on the rim of a valve of radius
+// 0.15 m in front of the hand, every 5 degrees over +-60 degrees (about
+// 1.3 cm apart) and back, the way Step 12 sees neighbouring patches; each
+// is solved from the previous candidate's solution. Counters: `ok` =
+// fraction converged within the default tolerances (1e-4 m, 1e-3 rad) and
+// the joint limits, `iters` = mean steps per solve.
 //
 // With CPATCH_HAVE_KDL, KDL's ChainIkSolverPos_LMA (no joint limits, one
 // attempt; counted ok only when the result is within tolerance *and*
@@ -36,6 +38,7 @@ namespace {
 struct Scenario {
   KinematicChain chain;
   std::vector<JointVector> configurations;  ///< random, in limits
+  std::vector<RigidTransformd> random_targets;  ///< FK of the configurations
   std::vector<RigidTransformd> candidates;  ///< valve rim poses, ping-pong order
   RigidTransformd turn;                     ///< 20 degrees about the valve axis (Step 12's phi)
 };
@@ -54,9 +57,12 @@ RigidTransformd about_axis(const Vec3d& centre, const Vec3d& axis, double angle)
 }
 
 Scenario make_scenario(KinematicChain chain, const JointVector& q0) {
-  Scenario s{std::move(chain), {}, {}, {}};
+  Scenario s{std::move(chain), {}, {}, {}, {}};
   std::mt19937 rng(99);
-  for (int k = 0; k < 256; ++k) s.configurations.push_back(random_configuration(s.chain, rng));
+  for (int k = 0; k < 256; ++k) {
+    s.configurations.push_back(random_configuration(s.chain, rng));
+    s.random_targets.push_back(tool_pose(s.chain, s.configurations.back()));
+  }
   const RigidTransformd T0 = tool_pose(s.chain, q0);
   const Vec3d axis = T0.rotation.col(2);                               // patch normal
   const Vec3d centre = T0.translation + 0.15 * T0.rotation.col(1);     // grasp y toward the centre
@@ -69,8 +75,11 @@ Scenario make_scenario(KinematicChain chain, const JointVector& q0) {
 }
 
 const Scenario& scenario(int model) {
-  static const Scenario coman = make_scenario(make_coman_like_upper_body(coman_like_head_sensor_pose()),
-                                              make_coman_like_upper_body().mid_configuration());
+  static const Scenario coman = [] {
+    JointVector reach(10);  // leaning in a little, hand forward at chest height
+    reach << 0.2, 0.0, 0.1, -1.3, -0.3, 0.3, -1.2, 0.2, 0.3, 0.1;
+    return make_scenario(make_coman_like_upper_body(coman_like_head_sensor_pose()), reach);
+  }();
   static const Scenario panda = [] {
     JointVector ready(7);
     ready << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
@@ -117,7 +126,7 @@ void BM_IkCold(benchmark::State& state) {
   std::size_t i = 0;
   long solved = 0, iterations = 0, calls = 0;
   for (auto _ : state) {
-    const IkResult r = solve_ik(s.chain, s.candidates[i++ % s.candidates.size()], seed);
+    const IkResult r = solve_ik(s.chain, s.random_targets[i++ & 255], seed);
     benchmark::DoNotOptimize(r.q.data());
     solved += r.ok();
     iterations += r.iterations;
@@ -276,8 +285,9 @@ void kdl_ik(benchmark::State& state, bool warm) {
   Eigen::Matrix<double, 6, 1> L;
   L << 1, 1, 1, 0.3, 0.3, 0.3;
   KDL::ChainIkSolverPos_LMA ik(chain, L, 1e-4, 500);
+  const std::vector<RigidTransformd>& ours = warm ? s.candidates : s.random_targets;
   std::vector<KDL::Frame> targets;
-  for (const RigidTransformd& T : s.candidates) targets.push_back(to_kdl(T));
+  for (const RigidTransformd& T : ours) targets.push_back(to_kdl(T));
   const KDL::JntArray mid = to_kdl(s.chain.mid_configuration());
   KDL::JntArray seed = mid, out = mid;
   const IkOptions o;
@@ -291,8 +301,8 @@ void kdl_ik(benchmark::State& state, bool warm) {
     const JointVector q = out.data;
     const RigidTransformd T = tool_pose(s.chain, q);
     const bool ok = rc >= 0 && s.chain.within_limits(q) &&
-                    (T.translation - s.candidates[k].translation).norm() <= o.position_tolerance &&
-                    so3_log(Mat3d(s.candidates[k].rotation * T.rotation.transpose())).norm() <= o.orientation_tolerance;
+                    (T.translation - ours[k].translation).norm() <= o.position_tolerance &&
+                    so3_log(Mat3d(ours[k].rotation * T.rotation.transpose())).norm() <= o.orientation_tolerance;
     if (ok) seed = out;
     solved += ok;
     ++calls;

@@ -214,9 +214,12 @@ TEST(InverseKinematicsDetail, SingularDampingBoundsTheStepAlongTheSingularDirect
   const detail::Mat6d A = singular_values.cwiseAbs2().asDiagonal();
   const detail::Vec6d e = 0.1 * detail::Vec6d::Unit(5);
   const auto step_along_v = [&](const IkOptions& opt) {
+    const double c = opt.min_damping * opt.min_damping;  // error term off
+    const detail::Mat6d C = c * detail::Mat6d::Identity();
     detail::Vec6d v = detail::Vec6d::Constant(1.0 / std::sqrt(6.0));
-    const detail::Mat6d D = detail::damping_matrix(A, e, 0.5 * e.squaredNorm(), opt, &v);
+    const double ls2 = detail::singular_damping(A, Eigen::LLT<detail::Mat6d>(A + C), e, opt, &v);
     // J = diag(singular values): the joint step is J^T (A + D)^-1 e.
+    const detail::Mat6d D = C + ls2 * v * v.transpose();
     return (singular_values.asDiagonal() * (A + D).ldlt().solve(e))[5];
   };
   // min_damping (not counted by the singular term) shortens it by < 1 %.

@@ -103,24 +103,21 @@ inline Vec6d pose_error(const RigidTransformd& T, const RigidTransformd& target,
   return e;
 }
 
-/// The damping matrix lambda^2 I + lambda_s^2 v v^T added to A = J_w J_w^T
-/// this iteration (see the file comment). `v` carries the inverse-iteration
+/// lambda_s^2 of the file comment. The smallest eigenpair (sigma^2, v) of
+/// A = J_w J_w^T comes from two inverse iterations with `shifted`, the
+/// factorization of A + c I that the step uses anyway; `v` carries the
 /// vector from one iteration to the next.
-inline Mat6d damping_matrix(const Mat6d& A, const Vec6d& e, double cost, const IkOptions& o, Vec6d* v) {
-  const double l0 = o.min_damping * o.min_damping;
-  Mat6d D = (l0 + o.error_damping_gain * cost) * Mat6d::Identity();
+inline double singular_damping(const Mat6d& A, const Eigen::LLT<Mat6d>& shifted, const Vec6d& e,
+                               const IkOptions& o, Vec6d* v) {
   const double eps2 = o.singular_value_threshold * o.singular_value_threshold;
-  if (eps2 <= 0.0 || o.max_singular_damping <= 0.0) return D;
-  const Eigen::LLT<Mat6d> llt(A + l0 * Mat6d::Identity());
-  for (int k = 0; k < 2; ++k) *v = llt.solve(*v).normalized();
+  if (eps2 <= 0.0 || o.max_singular_damping <= 0.0) return 0.0;
+  for (int k = 0; k < 2; ++k) *v = shifted.solve(*v).normalized();
   const double sigma2 = std::max(v->dot(A * *v), 0.0);  // Rayleigh quotient: ~ sigma_min^2
-  if (sigma2 >= eps2) return D;
+  if (sigma2 >= eps2) return 0.0;
   // The least damping that keeps the step along v within max_step:
   // sigma |v.e| / (sigma^2 + ls^2) <= max_step.
   const double ls2 = std::sqrt(sigma2) * std::abs(v->dot(e)) / o.max_step - sigma2;
-  const double cap = o.max_singular_damping * o.max_singular_damping;
-  if (ls2 > 0.0) D.noalias() += std::min(ls2, cap) * (*v * v->transpose());
-  return D;
+  return std::clamp(ls2, 0.0, o.max_singular_damping * o.max_singular_damping);
 }
 
 /// Null-space target z (pull toward the middle, strong only near limits).
@@ -135,31 +132,58 @@ inline void limit_avoidance(const KinematicChain& chain, const JointVector& q, d
   }
 }
 
-/// One damped step with active-set locking of joints pushed past a limit.
-/// Returns true when some joint was locked.
-inline bool damped_step(const KinematicChain& chain, Jacobian Jw, const Vec6d& e, const JointVector& q,
-                        const Mat6d& damping, const IkOptions& o, JointVector* dq) {
-  const int n = chain.dof();
-  bool locked[kMaxChainJoints] = {};
-  bool any_locked = false;
+/// Locks the joints that sit at a limit and whose step points outward, and
+/// zeroes their null-space target. True if any was new.
+inline bool lock_outward_joints(const KinematicChain& chain, const JointVector& q, const JointVector& dq,
+                                bool* locked, JointVector* z) {
+  bool newly_locked = false;
+  for (int i = 0; i < chain.dof(); ++i) {
+    const bool out = (q[i] <= chain.lower_limits()[i] && dq[i] < 0.0) || (q[i] >= chain.upper_limits()[i] && dq[i] > 0.0);
+    if (locked[i] || !out) continue;
+    locked[i] = newly_locked = true;
+    (*z)[i] = 0.0;
+  }
+  return newly_locked;
+}
+
+/// A = Jw Jw^T as a sum of 6 x 6 outer products: for at most 16 columns this
+/// beats Eigen's general matrix product, which it picks for a dynamic inner size.
+inline Mat6d gram(const Jacobian& Jw) {
+  Mat6d A = Mat6d::Zero();
+  for (int i = 0; i < Jw.cols(); ++i) A.noalias() += Jw.col(i) * Jw.col(i).transpose();
+  return A;
+}
+
+/// One damped step, task and null space in one solve,
+///   dq = z + Jw^T (A + D)^-1 (e - Jw z)   (= task step + damped projection of z),
+/// with active-set locking of joints pushed past a limit, capped at
+/// max_step. Returns true when some joint was locked.
+inline bool damped_step(const KinematicChain& chain, const Jacobian& J, const Vec6d& e, double cost,
+                        const JointVector& q, const IkOptions& o, Vec6d* v, JointVector* dq) {
+  Mat6d A = gram(J);
+  const Mat6d C = (o.min_damping * o.min_damping + o.error_damping_gain * cost) * Mat6d::Identity();
+  Eigen::LLT<Mat6d> llt(A + C);
+  const double ls2 = singular_damping(A, llt, e, o, v);
+  const Mat6d D = ls2 > 0.0 ? Mat6d(C + ls2 * (*v * v->transpose())) : C;
+  if (ls2 > 0.0) llt.compute(A + D);
   JointVector z;
   limit_avoidance(chain, q, o.limit_avoidance_gain, &z);
-  for (int pass = 0; pass < 3; ++pass) {
-    const Eigen::LLT<Mat6d> llt(Jw * Jw.transpose() + damping);
-    *dq = Jw.transpose() * llt.solve(e);
-    if (o.limit_avoidance_gain > 0.0) *dq += z - Jw.transpose() * llt.solve(Jw * z);
-    bool newly_locked = false;
-    for (int i = 0; i < n; ++i) {
-      const bool out = (q[i] <= chain.lower_limits()[i] && (*dq)[i] < 0.0) ||
-                       (q[i] >= chain.upper_limits()[i] && (*dq)[i] > 0.0);
-      if (locked[i] || !out) continue;
-      locked[i] = newly_locked = any_locked = true;
-      Jw.col(i).setZero();
-      z[i] = 0.0;
+  Jacobian Jl;  // J with the locked columns zeroed, copied on the first lock only
+  const Jacobian* Jw = &J;
+  bool locked[kMaxChainJoints] = {};
+  bool any_locked = false;
+  for (int pass = 0;; ++pass) {
+    *dq = z + Jw->transpose() * llt.solve(e - *Jw * z);
+    if (pass == 2 || !lock_outward_joints(chain, q, *dq, locked, &z)) break;
+    any_locked = true;
+    Jl = J;
+    for (int i = 0; i < chain.dof(); ++i) {
+      if (locked[i]) Jl.col(i).setZero();
     }
-    if (!newly_locked) break;
+    Jw = &Jl;
+    llt.compute(gram(Jl) + D);
   }
-  for (int i = 0; i < n; ++i) {
+  for (int i = 0; i < chain.dof(); ++i) {
     if (locked[i]) (*dq)[i] = 0.0;
   }
   const double m = dq->cwiseAbs().maxCoeff();
@@ -205,8 +229,7 @@ inline IkAttempt run_attempt(const KinematicChain& chain, const RigidTransformd&
     }
     if (!stalled) {
       J.bottomRows<3>() *= o.orientation_weight;
-      const Mat6d damping = damping_matrix(J * J.transpose(), e, cost, o, &v);
-      locked = damped_step(chain, J, e, q, damping, o, &dq);
+      locked = damped_step(chain, J, e, cost, q, o, &v, &dq);
     }
     if (stalled || dq.cwiseAbs().maxCoeff() < 1e-12) {
       best.status = locked ? IkStatus::kJointLimit : IkStatus::kNotReachable;
