@@ -153,6 +153,26 @@ void BM_IkWarm(benchmark::State& state) {
 }
 BENCHMARK(BM_IkWarm)->Arg(0)->Arg(1);
 
+// A target inside the reach sphere that no configuration reaches: 0.97 of
+// the (triangle-inequality) reach bound straight ahead of the first joint.
+// Every attempt runs until it stalls: the cost of a rejected candidate.
+void BM_IkUnreachable(benchmark::State& state) {
+  const Scenario& s = scenario(int(state.range(0)));
+  const Vec3d centre = s.chain.T_sensor_base() * s.chain.reach_centre_base();
+  const Vec3d ahead = s.chain.T_sensor_base().rotation * Vec3d::UnitX();
+  const RigidTransformd target{s.chain.T_sensor_base().rotation, centre + 0.97 * s.chain.reach_bound() * ahead};
+  long solved = 0, iterations = 0, calls = 0;
+  for (auto _ : state) {
+    const IkResult r = solve_ik(s.chain, target);
+    benchmark::DoNotOptimize(r.q.data());
+    solved += r.ok();
+    iterations += r.iterations;
+    ++calls;
+  }
+  report(state, solved, iterations, calls);
+}
+BENCHMARK(BM_IkUnreachable)->Arg(0)->Arg(1);
+
 // One candidate pose of Step 12-13: warm IK, then the Jacobian at the
 // solution and the force-ellipsoid volume.
 void BM_IkPlusManipulability(benchmark::State& state) {

@@ -113,10 +113,27 @@ TEST(InverseKinematics, UnreachableInsideTheReachBoundEndsBounded) {
     const IkResult r = solve_ik(c, target);
     EXPECT_FALSE(r.ok());
     EXPECT_TRUE(r.status == IkStatus::kNotReachable || r.status == IkStatus::kJointLimit) << to_string(r.status);
-    EXPECT_EQ(r.attempts, o.max_attempts);
+    EXPECT_LE(r.attempts, o.max_attempts);
     EXPECT_LE(r.iterations, o.max_attempts * o.max_iterations);
     expect_consistent(c, target, r);
   }
+}
+
+// Restarts stop once enough attempts agree on the same non-zero residual.
+TEST(InverseKinematics, RepeatedMinimumEndsTheRestarts) {
+  const KinematicChain c = make_coman_like_upper_body();
+  const RigidTransformd target{Mat3d::Identity(), c.reach_centre_base() + Vec3d(0.9 * c.reach_bound(), 0, 0)};
+  IkOptions every;
+  every.repeated_minimum_attempts = 0;
+  IkOptions two;
+  two.repeated_minimum_attempts = 2;
+  const IkResult all = solve_ik(c, target, every), early = solve_ik(c, target, two);
+  EXPECT_EQ(all.attempts, every.max_attempts);
+  EXPECT_LT(early.attempts, all.attempts);
+  EXPECT_LT(early.iterations, all.iterations);
+  EXPECT_FALSE(early.ok());
+  // Same residual (to the 1 % of the rule), so the verdict is the same.
+  EXPECT_NEAR(early.position_error, all.position_error, 0.01 * all.position_error + 1e-9);
 }
 
 // A planar arm whose first joint cannot reach the angle the target needs:
@@ -257,6 +274,7 @@ TEST(IkOptions, EveryInvalidFieldIsNamed) {
       {"max_step", [](IkOptions& o) { o.max_step = 0.0; }},
       {"limit_avoidance_gain", [](IkOptions& o) { o.limit_avoidance_gain = 1.5; }},
       {"stall_iterations", [](IkOptions& o) { o.stall_iterations = 0; }},
+      {"repeated_minimum_attempts", [](IkOptions& o) { o.repeated_minimum_attempts = -1; }},
   };
   EXPECT_TRUE(IkOptions{}.validate());
   const KinematicChain c = make_franka_panda();

@@ -61,8 +61,9 @@ TEST(Jacobian, SensorFrameIsTheBaseFrameRotated) {
     const JointVector q = test::random_configuration(c, rng);
     const Jacobian Js = geometric_jacobian(c, q), Jb = geometric_jacobian(c, q, ReferenceFrame::kBase);
     const Mat3d& R = c.T_sensor_base().rotation;
-    EXPECT_LT((Js.topRows<3>() - R * Jb.topRows<3>()).cwiseAbs().maxCoeff(), 1e-12);
-    EXPECT_LT((Js.bottomRows<3>() - R * Jb.bottomRows<3>()).cwiseAbs().maxCoeff(), 1e-12);
+    Jacobian rotated(6, c.dof());
+    rotated << R * Jb.topRows<3>(), R * Jb.bottomRows<3>();
+    EXPECT_LT((Js - rotated).cwiseAbs().maxCoeff(), 1e-12);
   }
 }
 

@@ -26,6 +26,7 @@ struct IkOptions {
   double max_step = 0.35;                 ///< [rad or m] largest joint change per iteration
   double limit_avoidance_gain = 0.1;      ///< [-] k in [0, 1]; 0 disables the null-space term
   int stall_iterations = 8;               ///< iterations without progress that end an attempt
+  int repeated_minimum_attempts = 4;      ///< stop restarting once this many attempts stall at one residual (0: never)
   std::uint64_t restart_seed = 1;         ///< seeds the restart configurations
 
   bool validate(std::string* why = nullptr) const;
@@ -94,6 +95,8 @@ inline bool IkOptions::validate(std::string* why) const {
   if (!(nonneg(limit_avoidance_gain) && limit_avoidance_gain <= 1.0))
     return ik_fail(why, "limit_avoidance_gain", limit_avoidance_gain, "in [0, 1]");
   if (stall_iterations < 1) return ik_fail(why, "stall_iterations", stall_iterations, ">= 1");
+  if (repeated_minimum_attempts < 0)
+    return ik_fail(why, "repeated_minimum_attempts", repeated_minimum_attempts, ">= 0");
   return true;
 }
 

@@ -37,8 +37,12 @@
 /// stall_iterations iterations, or a vanishing step) or at max_iterations.
 /// Failed attempts restart from deterministic seeds: the middle of the
 /// ranges, then pseudo-random in-limit configurations fixed by restart_seed
-/// and the attempt number. Targets farther from the first joint than the
-/// chain's reach bound are rejected before iterating.
+/// and the attempt number. Restarting stops early when
+/// repeated_minimum_attempts attempts have stalled at the same residual
+/// (within 1 %): different seeds agreeing on a non-zero minimum is what an
+/// out-of-workspace target does, while a local minimum rarely catches that
+/// many seeds. Targets farther from the
+/// first joint than the chain's reach bound are rejected before iterating.
 ///
 /// Allocation: joint vectors and Jacobians have a fixed capacity and the
 /// whole solve runs on the stack; nothing is allocated except the result's
@@ -239,6 +243,15 @@ inline IkAttempt run_attempt(const KinematicChain& chain, const RigidTransformd&
   }
 }
 
+/// True when an attempt stalled (against the limits or not) at the residual
+/// of another within 1 %.
+inline bool same_minimum(const IkAttempt& a, const IkAttempt& b) {
+  const auto stalled = [](const IkAttempt& x) {
+    return x.status == IkStatus::kNotReachable || x.status == IkStatus::kJointLimit;
+  };
+  return stalled(a) && stalled(b) && std::abs(a.cost - b.cost) <= 0.01 * std::max(a.cost, b.cost);
+}
+
 /// Attempts from the seed and then the restart configurations; the first
 /// converged attempt wins, else the one with the lowest cost.
 inline IkResult solve_with_restarts(const KinematicChain& chain, const RigidTransformd& target,
@@ -247,14 +260,20 @@ inline IkResult solve_with_restarts(const KinematicChain& chain, const RigidTran
   const bool seed_is_mid = (chain.clamped(seed) - mid).cwiseAbs().maxCoeff() == 0.0;
   IkResult r;
   IkAttempt best;
+  int repeats = 1;  // attempts that stalled at the best attempt's residual
   for (int a = 0; a < o.max_attempts; ++a) {
     const int k = (seed_is_mid && a >= 1) ? a + 1 : a;  // do not repeat the middle
     IkAttempt at = run_attempt(chain, target, restart_configuration(chain, seed, k, o.restart_seed), o);
     r.iterations += at.iterations;
     r.attempts = a + 1;
     const bool converged = at.status == IkStatus::kConverged;
+    if (a > 0 && same_minimum(at, best)) {
+      ++repeats;
+    } else if (converged || at.cost < best.cost) {
+      repeats = 1;
+    }
     if (converged || at.cost < best.cost) best = at;
-    if (converged) break;
+    if (converged || (o.repeated_minimum_attempts > 0 && repeats >= o.repeated_minimum_attempts)) break;
   }
   r.status = best.status;
   r.q = best.q;
@@ -262,7 +281,9 @@ inline IkResult solve_with_restarts(const KinematicChain& chain, const RigidTran
   r.orientation_error = best.orientation_error;
   if (!r.ok()) {
     char buf[200];
-    std::snprintf(buf, sizeof(buf), "%s: no attempt converged (%d attempts, %d iterations); best position error %.3g m, orientation error %.3g rad",
+    std::snprintf(buf, sizeof(buf),
+                  "%s: no attempt converged (%d attempts, %d iterations); best position error %.3g m, "
+                  "orientation error %.3g rad",
                   to_string(r.status), r.attempts, r.iterations, r.position_error, r.orientation_error);
     r.message = buf;
   }

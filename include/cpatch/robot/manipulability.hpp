@@ -122,8 +122,9 @@ inline Manipulability manipulability(const Jacobian& J, JacobianPart part = Jaco
 /// torque is needed (u in the null space of J_v^T). For valve turning, u is
 /// the rim tangent at the grasp.
 inline double force_transmission_ratio(const Jacobian& J, const Vec3d& u) {
-  const double n = (J.topRows<3>().transpose() * u).norm();
-  return n > 0.0 ? 1.0 / n : std::numeric_limits<double>::infinity();
+  const Mat3d G = J.topRows<3>() * J.topRows<3>().transpose();
+  const double n2 = u.dot(G * u);  // ||J_v^T u||^2
+  return n2 > 0.0 ? 1.0 / std::sqrt(n2) : std::numeric_limits<double>::infinity();
 }
 
 }  // namespace cpatch
