@@ -59,6 +59,14 @@ TEST(Manipulability, StretchedArmIsSingular) {
   EXPECT_GT(m.force_ellipsoid_volume, 1e10);
 }
 
+TEST(Manipulability, RejectsMoreThanSixRowsOrNone) {
+  const Eigen::MatrixXd seven = Eigen::MatrixXd::Identity(7, 7);
+  EXPECT_THROW(manipulability_of(seven), std::invalid_argument);
+  EXPECT_THROW(manipulability_of(Eigen::MatrixXd(0, 3)), std::invalid_argument);
+  // No columns: rank 0.
+  EXPECT_TRUE(std::isinf(manipulability_of(Eigen::MatrixXd(3, 0)).force_ellipsoid_volume));
+}
+
 TEST(Manipulability, DiagonalJacobianGivesTheProductOfGains) {
   Jacobian J = Jacobian::Zero(6, 6);
   J.diagonal() << 0.5, 0.2, 0.8, 1.0, 2.0, 0.25;

@@ -45,6 +45,16 @@
 /// many seeds. Targets farther from the first joint than the chain's reach
 /// bound are rejected before iterating.
 ///
+/// Usage, Steps 12-13 for one candidate grasp (T_turn: phi about the valve axis):
+/// \code
+///   const KinematicChain arm = make_coman_like_upper_body(T_sensor_base);
+///   const IkResult grasp = solve_ik(arm, T_sensor_hand, previous_candidate_q);
+///   const IkResult turned = grasp.ok() ? solve_ik(arm, T_turn * T_sensor_hand, grasp.q) : grasp;
+///   if (turned.ok()) {
+///     const double volume = manipulability(geometric_jacobian(arm, grasp.q)).force_ellipsoid_volume;
+///   }
+/// \endcode
+///
 /// Allocation: joint vectors and Jacobians have a fixed capacity and the
 /// whole solve runs on the stack; nothing is allocated except the result's
 /// message on failure. The functions are stateless and thread-safe.

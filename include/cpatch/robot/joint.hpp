@@ -27,6 +27,10 @@ inline constexpr int kMaxChainJoints = 16;
 
 /// Joint positions [rad for revolute, m for prismatic], one per moving joint
 /// in chain order. Dynamic size with a fixed capacity: never allocates.
+/// Precondition: at most kMaxChainJoints entries (converting a longer
+/// Eigen::VectorXd is undefined; Eigen asserts in debug builds). The robot
+/// module is double only: IK tolerances of 1e-4 m over chains of ~1 m leave
+/// float too little headroom, and FK in double costs the same.
 using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxChainJoints, 1>;
 
 enum class JointType { kRevolute, kPrismatic, kFixed };

@@ -39,6 +39,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
@@ -90,9 +92,15 @@ Manipulability manipulability_from_eigenvalues(const Vec& gram_eigenvalues) {
 }  // namespace detail
 
 /// The measures of any k x n matrix with 1 <= k <= 6 (e.g. J.topRows(2) for a
-/// planar arm). Rank below k gives yoshikawa 0 and an infinite force volume.
+/// planar arm; std::invalid_argument otherwise). Rank below k gives
+/// yoshikawa 0 and an infinite force volume.
 template <typename Derived>
 Manipulability manipulability_of(const Eigen::MatrixBase<Derived>& J_rows) {
+  static_assert(Derived::RowsAtCompileTime == Eigen::Dynamic || Derived::RowsAtCompileTime <= 6,
+                "at most 6 rows");
+  if (J_rows.rows() < 1 || J_rows.rows() > 6) {
+    throw std::invalid_argument("manipulability_of needs 1 to 6 rows, got " + std::to_string(J_rows.rows()));
+  }
   if constexpr (Derived::RowsAtCompileTime == 3) {
     const Mat3d G = J_rows * J_rows.transpose();
     Eigen::SelfAdjointEigenSolver<Mat3d> es;
