@@ -265,3 +265,42 @@ TEST(FitPatchType, NearlyFlatIsAPlaneAtPatchScale) {
 
 }  // namespace
 }  // namespace cpatch
+
+namespace cpatch {
+namespace {
+
+TEST(FitPatchGeometric, RecoversExactPatchesToo) {
+  for (const auto& s : {Surface<double>::elliptic_paraboloid(8, 20), Surface<double>::hyperbolic_paraboloid(-9, 15),
+                        Surface<double>::circular_paraboloid(-14)}) {
+    const Patchd truth = posed(s, Bound<double>::ellipse(0.04, 0.04));
+    FitOptions o;
+    o.residual = ResidualKind::kGeometric;
+    const auto r = fit(grid_samples(truth, 6), o);
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_NEAR(r.patch.surface().ky(), truth.surface().ky(), 1e-8);
+    EXPECT_LT(angle(r.patch.normal(), truth.normal()), 1e-9);
+    EXPECT_LT(r.final_cost, 1e-16);
+  }
+}
+
+TEST(FitPatchGeometric, AgreesWithAlgebraicOnNoisyData) {
+  // The two residuals coincide to first order in the distance; at Kinect
+  // noise (4 mm) on k = 20 1/m the second-order terms change each residual
+  // by several per cent, so the fits may differ by a fraction of a sigma,
+  // but never by more than the noise itself moves them.
+  const SensorModel kinect = DisparityRangeError::kinect();
+  const auto s = sample_patch(reference_patch(), 60, 21, &kinect);
+  FitWorkspace<double> ws;
+  FitOptions alg, geo;
+  alg.surface_type = geo.surface_type = SurfaceType::kEllipticParaboloid;
+  geo.residual = ResidualKind::kGeometric;
+  const auto a = fit_patch<double, double>(Span<const Vec3d>(s.points), Span<const Mat3d>(s.covariances), alg, ws);
+  const auto g = fit_patch<double, double>(Span<const Vec3d>(s.points), Span<const Mat3d>(s.covariances), geo, ws);
+  ASSERT_TRUE(a.ok() && g.ok()) << g.message;
+  const double sigma_ky = std::sqrt(a.covariance(kCovKy, kCovKy));
+  EXPECT_LT(std::abs(a.patch.surface().ky() - g.patch.surface().ky()), sigma_ky);
+  EXPECT_LT(angle(a.patch.normal(), g.patch.normal()), std::sqrt(a.covariance(kCovRotX, kCovRotX)));
+}
+
+}  // namespace
+}  // namespace cpatch

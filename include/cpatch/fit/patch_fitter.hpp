@@ -34,6 +34,7 @@
 #include "cpatch/fit/boundary_fit.hpp"
 #include "cpatch/fit/fit_options.hpp"
 #include "cpatch/fit/fit_result.hpp"
+#include "cpatch/fit/geometric_residual.hpp"
 #include "cpatch/fit/levenberg_marquardt.hpp"
 #include "cpatch/fit/plane_fit.hpp"
 #include "cpatch/fit/point_set.hpp"
@@ -68,6 +69,10 @@ class ParaboloidProblem {
   }
 
   bool evaluate(const State& s, NormalEquations<S, P>& ne) {
+    if (options_.residual == ResidualKind::kGeometric) {
+      return evaluate_geometric<S, P>(set_, model_, s, n0_, options_.robust_loss, S(options_.robust_scale), ne,
+                                      jacobian_out);
+    }
     return evaluate_algebraic<S, P>(set_, model_, s, n0_, options_.robust_loss, S(options_.robust_scale), ne,
                                     jacobian_out);
   }
