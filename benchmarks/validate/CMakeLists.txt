@@ -1,0 +1,1 @@
+cpatch_add_benchmark(closest_point_benchmark SOURCES closest_point_benchmark.cpp)
