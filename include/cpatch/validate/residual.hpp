@@ -25,14 +25,24 @@ struct ResidualSummary {
 /// patch surface. P is the points' scalar.
 template <typename S, typename P>
 ResidualSummary<S> surface_residual(const Patch<S>& patch, Span<const Vec3<P>> points) {
+  // Chunks of local points on the stack feed the lockstep batch solver.
+  constexpr int kChunk = 16;
+  Vec3<S> local[kChunk];
+  ClosestPoint<S> foot[kChunk];
   ResidualSummary<S> out;
   S sum = S(0);
-  for (const auto& q : points) {
-    if (!q.allFinite()) continue;
-    const S d = closest_point(patch.surface(), patch.to_local(q.template cast<S>())).distance;
-    sum += d * d;
-    out.max = std::max(out.max, d);
-    ++out.points;
+  std::size_t i = 0;
+  while (i < points.size()) {
+    int m = 0;
+    for (; i < points.size() && m < kChunk; ++i) {
+      if (points[i].allFinite()) local[m++] = patch.to_local(points[i].template cast<S>());
+    }
+    closest_points(patch.surface(), local, static_cast<std::size_t>(m), foot);
+    for (int j = 0; j < m; ++j) {
+      sum += foot[j].distance * foot[j].distance;
+      out.max = std::max(out.max, foot[j].distance);
+    }
+    out.points += m;
   }
   out.rms = out.points > 0 ? std::sqrt(sum / S(out.points)) : std::numeric_limits<S>::quiet_NaN();
   return out;
