@@ -67,6 +67,11 @@ struct FitOptions {
   /// raises at the patch edge, in units of the patch radius; 0.02 means
   /// 0.4 mm at the edge of a 4 cm patch. Dimensionless, in [0, 1].
   double type_tolerance = 0.02;
+  /// A patch is also a plane while both curvatures are within this many of
+  /// their standard deviations (from the fit's covariance, scaled by the
+  /// observed scatter) of zero, so sensor noise does not make a flat wall
+  /// "curved". 0 turns the statistical test off. Needs compute_covariance.
+  double type_significance = 2.0;
 
   /// Fraction of a Gaussian the fitted boundary contains, in (0, 1).
   double bound_containment = 0.95;
@@ -102,6 +107,8 @@ struct FitOptions {
     };
     if (!(std::isfinite(robust_scale) && robust_scale > 0)) return fail("robust_scale", robust_scale, "> 0");
     if (!(type_tolerance >= 0 && type_tolerance <= 1)) return fail("type_tolerance", type_tolerance, "in [0, 1]");
+    if (!(type_significance >= 0 && std::isfinite(type_significance)))
+      return fail("type_significance", type_significance, ">= 0");
     if (!(bound_containment > 0 && bound_containment < 1))
       return fail("bound_containment", bound_containment, "in (0, 1)");
     if (min_points < 6) return fail("min_points", min_points, ">= 6");

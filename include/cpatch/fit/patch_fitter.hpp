@@ -164,14 +164,19 @@ void change_frame(ModelState<S>& s, Eigen::Matrix<S, 8, 8>& cov, const Mat3<S>& 
   cov = Q * cov * Q.transpose();
 }
 
+/// The frame turned +90 degrees about z (x' = y, y' = -x): curvatures swap.
 template <typename S>
-void swap_to_canonical(ModelState<S>& s, Eigen::Matrix<S, 8, 8>& cov) {
-  if (std::abs(s.k.x()) <= std::abs(s.k.y())) return;
+void swap_axes(ModelState<S>& s, Eigen::Matrix<S, 8, 8>& cov) {
   Mat3<S> M;
-  M << S(0), S(-1), S(0), S(1), S(0), S(0), S(0), S(0), S(1);  // x' = y, y' = -x
+  M << S(0), S(-1), S(0), S(1), S(0), S(0), S(0), S(0), S(1);
   Mat2<S> kmap;
   kmap << S(0), S(1), S(1), S(0);
   change_frame(s, cov, M, kmap);
+}
+
+template <typename S>
+void swap_to_canonical(ModelState<S>& s, Eigen::Matrix<S, 8, 8>& cov) {
+  if (std::abs(s.k.x()) > std::abs(s.k.y())) swap_axes(s, cov);
 }
 
 /// The patch radius the points span: sqrt(2 <x^2 + y^2>) in the patch frame
@@ -339,7 +344,16 @@ FitResult<S> fit_gathered(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, co
   if (automatic) {
     local_coordinates(ws.points, state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
     radius = std::max(span_radius(ws.scratch, n), S(1e-6));
-    type = decide_surface_type(state.k.x(), state.k.y(), radius, S(o.type_tolerance));
+    Vec2<S> sigma = Vec2<S>::Zero();
+    if (o.compute_covariance && n > 6) {
+      // Scaled by the observed scatter (reduced chi-square), so that an
+      // unknown or wrong covariance scale (no covariances given: unit
+      // weights) does not decide the type.
+      const S chi2 = ne.cost / S(n - 6);
+      sigma = (chi2 * Vec2<S>(cov(kCovKx, kCovKx), cov(kCovKy, kCovKy))).cwiseMax(S(0)).cwiseSqrt();
+    }
+    type = decide_surface_type(state.k.x(), state.k.y(), radius, S(o.type_tolerance), sigma,
+                               S(o.type_significance));
     if (type != SurfaceType::kEllipticParaboloid && type != SurfaceType::kHyperbolicParaboloid) {
       // Refit in the reduced form from the projected curvatures.
       model = surface_model<S>(type, o.centre);

@@ -11,17 +11,28 @@
 #include <cmath>
 
 #include "cpatch/core/surface.hpp"
+#include "cpatch/core/types.hpp"
 
 namespace cpatch {
 
 /// Chooses the type for canonical curvatures (|kx| <= |ky|) of a patch of
 /// radius `radius` [m].
+///
+/// With `sigma` (the standard deviations of kx and ky) a patch is also a
+/// plane when both curvatures are within `significance` sigmas of zero: on a
+/// noisy flat wall a 4 cm patch measures |k| of a few 1/m that mean nothing.
+/// The test is not applied to the cylindric and circular reductions: on a
+/// truly elliptic patch whose smaller curvature is only a few sigmas from
+/// zero (or from the larger one) it would zero a real curvature in a good
+/// share of fits, which costs more accuracy than the simpler model gains.
 template <typename S>
-SurfaceType decide_surface_type(S kx, S ky, S radius, S tolerance) {
-  const S ax = std::abs(kx) * radius, ay = std::abs(ky) * radius;
-  if (ay < tolerance) return SurfaceType::kPlane;  // |kx| <= |ky|: both negligible
-  if (ax < tolerance) return SurfaceType::kCylindricParaboloid;
-  if (std::abs(kx - ky) * radius < tolerance) return SurfaceType::kCircularParaboloid;
+SurfaceType decide_surface_type(S kx, S ky, S radius, S tolerance, const Vec2<S>& sigma = Vec2<S>::Zero(),
+                                S significance = S(0)) {
+  auto small = [&](S k) { return std::abs(k) * radius < tolerance; };
+  const bool noise_only = std::abs(kx) <= significance * sigma.x() && std::abs(ky) <= significance * sigma.y();
+  if ((small(kx) && small(ky)) || noise_only) return SurfaceType::kPlane;
+  if (small(kx)) return SurfaceType::kCylindricParaboloid;
+  if (small(kx - ky)) return SurfaceType::kCircularParaboloid;
   return kx * ky > S(0) ? SurfaceType::kEllipticParaboloid : SurfaceType::kHyperbolicParaboloid;
 }
 
