@@ -29,6 +29,8 @@ include(CpatchCompileOptions)
 include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# refine/batch_localization.hpp runs std::threads: consumers need the thread library.
+find_package(Threads REQUIRED)
 
 # ---- cpatch::core: header-only, Eigen only ---------------------------------
 add_library(cpatch_core INTERFACE)
@@ -38,7 +40,7 @@ target_include_directories(cpatch_core INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(cpatch_core INTERFACE cxx_std_17)
-target_link_libraries(cpatch_core INTERFACE Eigen3::Eigen)
+target_link_libraries(cpatch_core INTERFACE Eigen3::Eigen Threads::Threads)
 
 set(CPATCH_EXPORTED_COMPONENTS core)
 add_subdirectory(src)
