@@ -1,0 +1,122 @@
+#pragma once
+/// \file
+/// Step 8 as a refinement stage: re-express each patch in the grasp frame,
+/// z toward the sensor and y toward the object centre, so that the patch
+/// frame can be the hand frame (z out of the back of the hand, y from the
+/// wrist toward the fingertips).
+///
+/// Only the symmetries of the patch are used, so the patch stays exactly the
+/// same surface and keeps |kx| <= |ky| (x the gentler principal direction,
+/// y the tighter one):
+/// 1. a half turn about local x when z points away from the viewpoint
+///    (Patch::facing): y and z reverse, every curvature changes sign;
+/// 2. a half turn about local z when y points away from the centre (x and y
+///    reverse; curvatures unchanged);
+/// 3. when the patch is rotationally symmetric (kx == ky and a circle bound:
+///    planes, circular paraboloids, spheres), a turn about z that points y
+///    exactly at the centre (align_symmetric).
+/// A general patch therefore ends with y along its tighter principal
+/// direction, within 90 degrees of the centre, not exactly at it: the fingers
+/// close across the direction the surface bends most, which is what lets
+/// them wrap a valve ring. Step 10 (OrientationStage) then drops the patches
+/// whose y is too far from the centre, e.g. on a spoke, whose tight
+/// direction runs around the ring. A quarter turn would point y closer to
+/// the centre there but would put the fingers along the spoke; it is never
+/// applied.
+///
+/// The direction to the centre is projected onto the patch's tangent plane;
+/// a patch where that projection vanishes (its normal points at the centre,
+/// or it sits on the centre) is dropped with kNoCentreDirection. The stage
+/// also sets Candidate::T_sensor_hand to the new patch pose.
+
+#include <cmath>
+#include <string>
+
+#include "cpatch/refine/candidate.hpp"
+#include "cpatch/refine/refine_context.hpp"
+
+namespace cpatch {
+
+struct GraspFrameStageOptions {
+  /// How the direction to the centre is measured (object_model.hpp).
+  CentreDirection centre_direction = CentreDirection::kInPlane;
+  /// Turn rotationally symmetric patches so that y points exactly at the centre.
+  bool align_symmetric = true;
+
+  bool validate(std::string* why = nullptr) const {
+    if (static_cast<int>(centre_direction) < 0 || static_cast<int>(centre_direction) > 1) {
+      if (why) *why = "GraspFrameStageOptions.centre_direction = " + std::to_string(int(centre_direction)) +
+                      ", expected in_plane or direct";
+      return false;
+    }
+    return true;
+  }
+  template <typename V>
+  void visit_fields(V& v) {
+    v("centre_direction", centre_direction, kCentreDirectionNames);
+    v("align_symmetric", align_symmetric);
+  }
+};
+
+namespace detail {
+
+/// The same patch in a frame turned half a turn about local z (x, y -> -x, -y).
+template <typename S>
+Patch<S> half_turn_about_z(const Patch<S>& p) {
+  const Mat3<S>& R = p.pose().rotation;
+  Mat3<S> R2;
+  R2 << -R.col(0), -R.col(1), R.col(2);
+  Bound<S> b = p.bound();
+  if (b.type() == BoundType::kConvexQuad) {  // vertices v -> -v: the diagonals swap ends
+    const auto& q = b.params();
+    b = Bound<S>::convex_quad(q[2], q[3], q[0], q[1], q[4]);
+  }
+  return Patch<S>(p.surface(), b, {R2, p.center()});
+}
+
+template <typename S>
+bool rotationally_symmetric(const Patch<S>& p) {
+  return p.surface().kx() == p.surface().ky() && p.bound().type() == BoundType::kCircle;
+}
+
+/// Precondition: rotationally_symmetric(p), y_dir a unit vector in the tangent plane.
+template <typename S>
+Patch<S> with_y_along(const Patch<S>& p, const Vec3<S>& y_dir) {
+  const Vec3<S> z = p.normal();
+  Mat3<S> R;
+  R << y_dir.cross(z), y_dir, z;
+  return Patch<S>(p.surface(), p.bound(), {R, p.center()});
+}
+
+}  // namespace detail
+
+struct GraspFrameStage {
+  GraspFrameStageOptions options;
+
+  const char* name() const { return "grasp_frame"; }
+  bool validate(std::string* why) const { return options.validate(why); }
+
+  template <typename S>
+  void apply(CandidateSet<S>& set, const RefineContext<S>& context) const {
+    set.for_each_kept([&](Candidate<S>& c) {
+      Patch<S> p = c.patch.facing(context.viewpoint);
+      const Vec3<S> z = p.normal();
+      Vec3<S> d = vector_to_centre(context.object, p.center(), options.centre_direction);
+      d -= z.dot(d) * z;  // into the tangent plane
+      const S n = d.norm();
+      if (!(n > S(1e-6))) {
+        set.drop(c, DropReason::kNoCentreDirection, double(n));
+        return;
+      }
+      if (options.align_symmetric && detail::rotationally_symmetric(p)) {
+        p = detail::with_y_along(p, Vec3<S>(d / n));
+      } else if (p.pose().rotation.col(1).dot(d) < S(0)) {
+        p = detail::half_turn_about_z(p);
+      }
+      c.patch = p;
+      c.T_sensor_hand = p.pose();
+    });
+  }
+};
+
+}  // namespace cpatch
