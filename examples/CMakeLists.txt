@@ -1,2 +1,19 @@
-# One example per file; each is a small, complete program a user can copy.
+# One executable per example file; each is a small, complete program a user
+# can copy. Examples that include a cpatch/pcl/ header link cpatch::pcl.
 file(GLOB example_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+foreach(source ${example_sources})
+  get_filename_component(name "${source}" NAME_WE)
+  file(STRINGS "${source}" pcl_includes REGEX "#include \"cpatch/pcl/")
+  if(pcl_includes AND NOT TARGET cpatch::pcl)
+    continue()
+  endif()
+  add_executable(example_${name} "${source}")
+  set_target_properties(example_${name} PROPERTIES OUTPUT_NAME "${name}")
+  target_link_libraries(example_${name} PRIVATE cpatch::core)
+  if(pcl_includes)
+    target_link_libraries(example_${name} PRIVATE cpatch::pcl)
+    cpatch_configure_target(example_${name} USES_PCL)
+  else()
+    cpatch_configure_target(example_${name})
+  endif()
+endforeach()

@@ -24,7 +24,7 @@ struct Scene {
   NeighbourhoodList neighbourhoods;
 };
 
-Scene synthetic_scene(int patches, int points_per_patch = 120) {
+Scene synthetic_scene(int patches, bool noisy = true, int points_per_patch = 120) {
   Scene s;
   const SensorModel sensor = DisparityRangeError::kinect();
   for (int k = 0; k < patches; ++k) {
@@ -32,7 +32,7 @@ Scene synthetic_scene(int patches, int points_per_patch = 120) {
     const Vec3d offset(0.15 * (k % 5) - 0.3, 0.12 * (k / 5) - 0.2, 0.1 * (k % 3));
     const Patchd patch(Surface<double>::elliptic_paraboloid(5.0 + k, 12.0 + 2 * k), base.bound(),
                        {base.pose().rotation, base.center() + offset});
-    const testing::PatchSamples samples = testing::sample_patch(patch, points_per_patch, 100 + k, &sensor);
+    const testing::PatchSamples samples = testing::sample_patch(patch, points_per_patch, 100 + k, noisy ? &sensor : nullptr);
     const std::uint32_t first = static_cast<std::uint32_t>(s.points.size());
     for (std::size_t i = 0; i < samples.points.size(); ++i) {
       s.points.push_back(samples.points[i].cast<float>());
@@ -67,7 +67,7 @@ void expect_identical(const LocalizedPatch<double>& a, const LocalizedPatch<doub
 }
 
 TEST(BatchLocalization, EachResultIsTheFitOfItsOwnNeighbourhood) {
-  const Scene s = synthetic_scene(6);
+  const Scene s = synthetic_scene(6, /*noisy=*/false);
   BatchLocalizationOptions o;
   const BatchLocalizationResult<double> r =
       localize_patches<double, float>(s.points, DisparityRangeError::kinect(), s.neighbourhoods, o);
@@ -85,8 +85,12 @@ TEST(BatchLocalization, EachResultIsTheFitOfItsOwnNeighbourhood) {
     SCOPED_TRACE("neighbourhood " + std::to_string(k));
     expect_identical(r.patches[k], direct);
     EXPECT_EQ(r.patches[k].fit.points_skipped, 1);  // the NaN point
-    // The fit recovers the generating curvature (noise of a Kinect at 1 m: within 25 %).
-    EXPECT_NEAR(r.patches[k].fit.patch.surface().ky(), 12.0 + 2 * k, 0.25 * (12.0 + 2 * k));
+    // Exact points: the fit finds the generating patch, up to the bias of the
+    // normal-line apex on a random (not centred) sample, a few per cent
+    // (fit/ measures the accuracy; this checks the right points were used).
+    ASSERT_TRUE(r.patches[k].fit.ok());
+    EXPECT_NEAR(r.patches[k].fit.patch.surface().kx(), 5.0 + k, 0.05 * (5.0 + k));
+    EXPECT_NEAR(r.patches[k].fit.patch.surface().ky(), 12.0 + 2 * k, 0.05 * (12.0 + 2 * k));
   }
 }
 
