@@ -6,7 +6,9 @@
 ///
 /// - curved patches: ellipse radii lambda (sqrt<x^2>, sqrt<y^2>) about the
 ///   apex, lambda = sqrt(2) erfinv(fraction) (1.96 for 0.95); a circle takes
-///   the larger of the two;
+///   the larger principal second moment, which does not depend on the
+///   frame's spin about the normal (a gauge freedom of the symmetric
+///   surfaces that circles go with, so the spin is arbitrary);
 /// - cylindric surfaces are invariant along local x, so the apex first slides
 ///   to the points' mean x and the rectangle's x half-width uses the standard
 ///   deviation;
@@ -127,7 +129,13 @@ BoundaryFit<S> fit_boundary(const ArrayX<S>& x, const ArrayX<S>& y, int n, Surfa
                                              ? BoundType::kCircle
                                              : cylindric ? BoundType::kRectangle : BoundType::kEllipse);
   switch (kind) {
-    case BoundType::kCircle: out.bound = Bound<S>::circle(std::max(lambda * std::max(sx, sy), floor)); break;
+    case BoundType::kCircle: {
+      // sqrt of the larger eigenvalue of [[<x^2>, <xy>], [<xy>, <y^2>]].
+      const S cxx = sx * sx, cyy = sy * sy, cxy = ((xs - mean_x) * ys).mean();
+      const S major = S(0.5) * (cxx + cyy) + std::hypot(S(0.5) * (cxx - cyy), cxy);
+      out.bound = Bound<S>::circle(std::max(lambda * std::sqrt(major), floor));
+      break;
+    }
     case BoundType::kEllipse: out.bound = Bound<S>::ellipse(std::max(lambda * sx, floor), std::max(lambda * sy, floor)); break;
     case BoundType::kRectangle:
       out.bound = Bound<S>::rectangle(std::max(lambda * sx, floor), std::max(lambda * sy, floor));
