@@ -3,6 +3,6 @@ if(NOT TARGET cpatch::ceres)
 endif()
 find_package(GTest REQUIRED)  # GTest::gmock: Ceres's manifold test matchers need it
 cpatch_add_gtest(ceres_test
-  SOURCES patch_pose_manifold_test.cpp ceres_residual_test.cpp fit_regression_test.cpp
+  SOURCES patch_pose_manifold_test.cpp ceres_residual_test.cpp ceres_patch_fitter_test.cpp fit_regression_test.cpp
   LIBS cpatch::ceres GTest::gmock)
 target_include_directories(ceres_test PRIVATE "${PROJECT_SOURCE_DIR}/tests")

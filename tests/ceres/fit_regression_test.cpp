@@ -32,7 +32,7 @@ TEST(FitBoundaryRegression, CircleRadiusDoesNotDependOnTheFrameSpin) {
     for (SurfaceType type : {SurfaceType::kCircularParaboloid, SurfaceType::kSphere}) {
       const BoundaryFit<double> b = fit_boundary<double>(x, y, n, type, std::nullopt, 0.95);
       ASSERT_EQ(b.bound.type(), BoundType::kCircle);
-      Vec2<double> lo, hi;
+      Vec2<double> lo = Vec2<double>::Zero(), hi = Vec2<double>::Zero();
       b.bound.extent(lo, hi);
       if (first == 0) first = hi.x();
       // The moments are sums of 200 products: equal to rounding.
