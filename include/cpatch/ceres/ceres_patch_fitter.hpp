@@ -18,7 +18,8 @@
 ///
 /// Costs: Ceres reports 0.5 sum rho(r_i^2); FitResult reports sum rho(r_i^2)
 /// (a chi-square without a loss), so FitResult costs are twice the Ceres
-/// summary's. Iterations are Ceres's successful plus unsuccessful steps.
+/// summary's. Iterations are Ceres's steps, accepted and rejected (its
+/// iteration 0, the start, is not one).
 /// FitOptions maps onto ceres::Solver::Options as: max_iterations ->
 /// max_num_iterations, function_tolerance and parameter_tolerance -> the
 /// same names (Ceres measures the step relative to the norm of all
@@ -37,6 +38,9 @@
 /// Not supported: FitOptions::residual = kGeometric (kInvalidOptions).
 /// Thread safety: reentrant; each call builds its own problem.
 
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -202,6 +206,12 @@ Eigen::Matrix<double, 8, 8> ceres_covariance(FitWorkspace<double>& ws, const Sur
   return ParaboloidProblem<double, NP>(ws.points, model, n0, o, ws.scratch, 1.0).covariance(state, ne);
 }
 
+/// Steps taken (accepted and rejected); Ceres lists the start as iteration 0
+/// and counts it as a successful step.
+inline int ceres_iterations(const ceres::Solver::Summary& s) {
+  return std::max(0, static_cast<int>(s.iterations.size()) - 1);
+}
+
 /// One ceres::Solve from `state` for `model`; false when Ceres found no
 /// usable solution (its message is in `summary`).
 template <int NP>
@@ -227,6 +237,29 @@ inline Vec3d reduced_curvatures(SurfaceType type, const Vec3d& k) {
   return Vec3d(0, k.y(), 0);
 }
 
+/// Step 5 of patch_fitter.hpp: the scale-aware type decision and, for a
+/// reduced form, a refit from the projected curvatures. False if that
+/// refit found no usable solution.
+template <int NP>
+bool ceres_decide_and_refit(FitWorkspace<double>& ws, const Vec3d& n0, const FitOptions& o, const CeresFitOptions& c,
+                            SurfaceType& type, SurfaceModel<double>& model, ModelState<double>& state,
+                            Eigen::Matrix<double, 8, 8>& cov, int& iterations,
+                            std::vector<ceres::Solver::Summary>& solves) {
+  local_coordinates(ws.points, state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
+  const double radius = std::max(span_radius(ws.scratch, ws.points.size), 1e-6);
+  type = decide_surface_type(state.k.x(), state.k.y(), radius, o.type_tolerance);
+  if (type == SurfaceType::kEllipticParaboloid || type == SurfaceType::kHyperbolicParaboloid) return true;
+  model = surface_model<double>(type, o.centre);
+  state.k = reduced_curvatures(type, state.k);
+  solves.emplace_back();
+  if (!ceres_solve_model<NP>(ws, model, n0, o, c, std::max(1, o.max_iterations - iterations), state, solves.back(),
+                             cov)) {
+    return false;
+  }
+  iterations += ceres_iterations(solves.back());
+  return true;
+}
+
 /// Steps 3-6 of patch_fitter.hpp with ceres::Solve for the LM loop.
 template <int NP>
 FitResult<double> ceres_fit_gathered(FitWorkspace<double>& ws, const PlaneEstimate<double>& plane,
@@ -243,24 +276,11 @@ FitResult<double> ceres_fit_gathered(FitWorkspace<double>& ws, const PlaneEstima
   if (!ceres_solve_model<NP>(ws, model, n0, o, c, o.max_iterations, state, solves.back(), cov)) {
     return failure<double>(FitStatus::kNumericalFailure, "ceres: " + solves.back().message, n, skipped);
   }
-  const double initial_cost = 2.0 * solves.front().initial_cost;
-  int iterations = solves.back().num_successful_steps + solves.back().num_unsuccessful_steps;
+  int iterations = ceres_iterations(solves.back());
   swap_to_canonical(state, cov);
-  if (automatic) {
-    local_coordinates(ws.points, state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
-    const double radius = std::max(span_radius(ws.scratch, n), 1e-6);
-    type = decide_surface_type(state.k.x(), state.k.y(), radius, o.type_tolerance);
-    if (type != SurfaceType::kEllipticParaboloid && type != SurfaceType::kHyperbolicParaboloid) {
-      model = surface_model<double>(type, o.centre);
-      state.k = reduced_curvatures(type, state.k);
-      solves.emplace_back();
-      if (!ceres_solve_model<NP>(ws, model, n0, o, c, std::max(1, o.max_iterations - iterations), state,
-                                 solves.back(), cov)) {
-        return failure<double>(FitStatus::kNumericalFailure, "ceres (reduced refit): " + solves.back().message, n,
-                               skipped);
-      }
-      iterations += solves.back().num_successful_steps + solves.back().num_unsuccessful_steps;
-    }
+  if (automatic && !ceres_decide_and_refit<NP>(ws, n0, o, c, type, model, state, cov, iterations, solves)) {
+    return failure<double>(FitStatus::kNumericalFailure, "ceres (reduced refit): " + solves.back().message, n,
+                           skipped);
   }
   if (!curvatures_fit_type(type, state.k.x(), state.k.y())) {
     return failure<double>(FitStatus::kDegenerate,
@@ -277,7 +297,8 @@ FitResult<double> ceres_fit_gathered(FitWorkspace<double>& ws, const PlaneEstima
                                          ? LmTermination::kMaxIterations
                                          : LmTermination::kFunctionTolerance;
   return finish_patch<double>(ws, state, cov, type, Vec3d(o.viewpoint - ws.points.origin), o, termination,
-                              initial_cost, 2.0 * solves.back().final_cost, iterations, skipped, parameters);
+                              2.0 * solves.front().initial_cost, 2.0 * solves.back().final_cost, iterations, skipped,
+                              parameters);
 }
 
 /// The fast path's checks of options and input sizes, plus the Ceres ones;

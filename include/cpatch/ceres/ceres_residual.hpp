@@ -54,7 +54,9 @@ class AlgebraicResidualFunctor {
 /// model's map, R = R0 exp([d]x), apex c0 + t n0. TinySolver steps
 /// additively in x, so the rotation is parameterised about the start R0
 /// (well defined for the small turns a fit from the quadric start makes).
-/// The point set must outlive the functor.
+/// The point set must outlive the functor. The adapter keeps a reference to
+/// the functor, so one functor, adapter and solver can serve many fits of
+/// the same size: refill the point set and call set_start().
 class TinySolverAlgebraicFunctor {
  public:
   static constexpr int kParameters = 6;
@@ -62,6 +64,13 @@ class TinySolverAlgebraicFunctor {
   TinySolverAlgebraicFunctor(const PointSet<double>& set, const Eigen::Matrix<double, 3, 2>& curvature_map,
                              const Mat3d& R0, const Vec3d& c0, const Vec3d& n0)
       : set_(set), curvature_map_(curvature_map), R0_(R0), c0_(c0), n0_(n0) {}
+
+  /// The start frame R0, the apex c0 on the normal line and its direction n0.
+  void set_start(const Mat3d& R0, const Vec3d& c0, const Vec3d& n0) {
+    R0_ = R0;
+    c0_ = c0;
+    n0_ = n0;
+  }
 
   int NumResiduals() const { return set_.size; }
 
