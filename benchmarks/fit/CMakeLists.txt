@@ -18,7 +18,9 @@ if(TARGET cpatch::pcl AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/fit_peers_pcl.cpp"
   add_library(fit_peers_pcl OBJECT fit_peers_pcl.cpp)
   target_include_directories(fit_peers_pcl SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_include_directories(fit_peers_pcl PRIVATE "${PROJECT_SOURCE_DIR}/tests")
-  target_link_libraries(fit_peers_pcl PRIVATE cpatch::core benchmark::benchmark)
+  # PCL's usage requirements (definitions, include paths) on the object itself.
+  target_link_libraries(fit_peers_pcl PRIVATE cpatch::core benchmark::benchmark ${PCL_LIBRARIES})
+  target_compile_definitions(fit_peers_pcl PRIVATE ${PCL_DEFINITIONS})
   cpatch_configure_target(fit_peers_pcl USES_PCL)
   target_link_libraries(fit_benchmark PRIVATE fit_peers_pcl ${PCL_LIBRARIES})
 endif()
