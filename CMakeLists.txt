@@ -10,7 +10,7 @@ endif()
 
 option(CPATCH_BUILD_PCL "Build cpatch::pcl (PCD I/O, PCL adapters)" ON)
 option(CPATCH_BUILD_CERES "Build cpatch::ceres (Ceres residuals and solver backend)" ON)
-option(CPATCH_BUILD_ROBOT "Build cpatch::robot_urdf (URDF loading through urdfdom)" ON)
+option(CPATCH_BUILD_ROBOT "Build cpatch::robot (URDF loading through urdfdom)" ON)
 option(CPATCH_BUILD_TOOLS "Build the cpatch command-line tool" ${CPATCH_TOP_LEVEL})
 option(CPATCH_BUILD_EXAMPLES "Build the example programs" ${CPATCH_TOP_LEVEL})
 option(CPATCH_BUILD_TESTS "Build the unit tests" ${CPATCH_TOP_LEVEL})
@@ -29,6 +29,8 @@ include(CpatchCompileOptions)
 include(GNUInstallDirs)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# refine/batch_localization.hpp runs std::threads: consumers need the thread library.
+find_package(Threads REQUIRED)
 
 # ---- cpatch::core: header-only, Eigen only ---------------------------------
 add_library(cpatch_core INTERFACE)
@@ -38,7 +40,7 @@ target_include_directories(cpatch_core INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(cpatch_core INTERFACE cxx_std_17)
-target_link_libraries(cpatch_core INTERFACE Eigen3::Eigen)
+target_link_libraries(cpatch_core INTERFACE Eigen3::Eigen Threads::Threads)
 
 set(CPATCH_EXPORTED_COMPONENTS core)
 add_subdirectory(src)

@@ -1,0 +1,39 @@
+#pragma once
+/// \file
+/// The scale-aware choice among the paraboloid family (step 4 of the fit).
+///
+/// The references compare curvatures with an absolute tolerance (0.1 or 1.0
+/// 1/m), which calls a 2 cm bump a plane and a 2 m wall curved depending on
+/// nothing but units. Here a curvature k is negligible when |k| r is below a
+/// dimensionless tolerance, r being the patch radius: |k| r / 2 is the height
+/// the curvature raises at the patch edge, in units of r.
+
+#include <cmath>
+
+#include "cpatch/core/surface.hpp"
+#include "cpatch/core/types.hpp"
+
+namespace cpatch {
+
+/// Chooses the type for canonical curvatures (|kx| <= |ky|) of a patch of
+/// radius `radius` [m].
+///
+/// With `sigma` (the standard deviations of kx and ky) a patch is also a
+/// plane when both curvatures are within `significance` sigmas of zero: on a
+/// noisy flat wall a 4 cm patch measures |k| of a few 1/m that mean nothing.
+/// The test is not applied to the cylindric and circular reductions: on a
+/// truly elliptic patch whose smaller curvature is only a few sigmas from
+/// zero (or from the larger one) it would zero a real curvature in a good
+/// share of fits, which costs more accuracy than the simpler model gains.
+template <typename S>
+SurfaceType decide_surface_type(S kx, S ky, S radius, S tolerance, const Vec2<S>& sigma = Vec2<S>::Zero(),
+                                S significance = S(0)) {
+  auto small = [&](S k) { return std::abs(k) * radius < tolerance; };
+  const bool noise_only = std::abs(kx) <= significance * sigma.x() && std::abs(ky) <= significance * sigma.y();
+  if ((small(kx) && small(ky)) || noise_only) return SurfaceType::kPlane;
+  if (small(kx)) return SurfaceType::kCylindricParaboloid;
+  if (small(kx - ky)) return SurfaceType::kCircularParaboloid;
+  return kx * ky > S(0) ? SurfaceType::kEllipticParaboloid : SurfaceType::kHyperbolicParaboloid;
+}
+
+}  // namespace cpatch
