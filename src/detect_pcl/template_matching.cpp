@@ -1,6 +1,7 @@
 // Method II: FPFH features and SAC-IA alignment against a template database.
 #include "cpatch/detect/template_matching.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -13,6 +14,7 @@
 #include <pcl/registration/ia_ransac.h>
 #include <pcl/registration/icp.h>
 #include <pcl/search/kdtree.h>
+#include <pcl/common/transforms.h>
 
 #include "pcl/quiet_pcl.hpp"
 
@@ -28,7 +30,24 @@ using Features = pcl::PointCloud<pcl::FPFHSignature33>;
 struct Described {
   Cloud::Ptr cloud{new Cloud};
   Features::Ptr features{new Features};
+  Cloud::Ptr sample{new Cloud};            ///< at most max_sac_points of `cloud`, evenly strided
+  Features::Ptr sample_features{new Features};
 };
+
+/// SAC-IA scores every hypothesis by a nearest-neighbour search per source
+/// point, so its cost grows with the template's size: it sees an even
+/// subsample (ICP and the validation score use every point).
+void subsample(Described* d, std::size_t limit) {
+  const std::size_t n = d->cloud->size();
+  const std::size_t keep = std::min(n, limit);
+  d->sample->clear();
+  d->sample_features->clear();
+  for (std::size_t k = 0; k < keep; ++k) {
+    const std::size_t i = k * n / keep;
+    d->sample->push_back((*d->cloud)[i]);
+    d->sample_features->push_back((*d->features)[i]);
+  }
+}
 
 Cloud::Ptr to_cloud(Span<const Vec3f> pts) {
   Cloud::Ptr c(new Cloud);
@@ -65,6 +84,7 @@ Described describe(Span<const Vec3f> pts, const Vec3f& viewpoint, const Template
   fpfh.setSearchMethod(tree);
   fpfh.setRadiusSearch(o.feature_radius);
   fpfh.compute(*d.features);
+  if (d.features->size() == d.cloud->size()) subsample(&d, o.max_sac_points);
   return d;
 }
 
@@ -134,6 +154,74 @@ const std::string& TemplateDatabase::object(std::size_t view) const { return imp
 std::size_t TemplateDatabase::view_points(std::size_t view) const { return impl_->views.at(view).cloud->size(); }
 const TemplateMatchingOptions& TemplateDatabase::options() const { return impl_->options; }
 
+namespace {
+
+/// One view's alignment to the cluster and its score.
+struct Alignment {
+  std::size_t view = 0;
+  Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
+  double fraction = 0, rms = 0;  ///< cluster points near the aligned template, their RMS distance
+  double template_fraction = 0;  ///< aligned template points near the cluster
+};
+
+/// Both directions of the score: a template that covers the cluster but
+/// has much of its surface where the cluster has none is another object.
+void score_both(const Cloud& aligned, const Described& scene, double dist, Alignment* a) {
+  score(aligned, scene.cloud, dist, &a->fraction, &a->rms);
+  double unused = 0;
+  score(*scene.cloud, pcl::make_shared<Cloud>(aligned), dist, &a->template_fraction, &unused);
+}
+
+/// The larger of the smaller inlier fraction (cluster or template side) first, then the smaller RMS, then the lower view index (deterministic).
+bool better(const Alignment& a, const Alignment& b) {
+  const double fa = std::min(a.fraction, a.template_fraction), fb = std::min(b.fraction, b.template_fraction);
+  if (fa != fb) return fa > fb;
+  if (a.rms != b.rms) return a.rms < b.rms;
+  return a.view < b.view;
+}
+
+/// SAC-IA (Rusu et al. 2009) of view `v`'s subsample to the scene, scored on all points.
+Alignment sac_align(const Described& t, const Described& scene, std::size_t v, const TemplateMatchingOptions& o) {
+  std::srand(o.seed + static_cast<unsigned>(v));  // SAC-IA draws with std::rand
+  pcl::SampleConsensusInitialAlignment<pcl::PointXYZ, pcl::PointXYZ, pcl::FPFHSignature33> sac;
+  sac.setInputSource(t.sample);
+  sac.setSourceFeatures(t.sample_features);
+  sac.setInputTarget(scene.cloud);
+  sac.setTargetFeatures(scene.features);
+  sac.setMinSampleDistance(o.min_sample_distance);
+  sac.setMaxCorrespondenceDistance(4.0 * o.max_correspondence_distance);
+  sac.setMaximumIterations(o.sac_iterations);
+  sac.setNumberOfSamples(o.sac_samples);
+  sac.setCorrespondenceRandomness(o.correspondence_randomness);
+  Cloud aligned_sample;
+  sac.align(aligned_sample);
+  Alignment a;
+  a.view = v;
+  a.T = sac.getFinalTransformation();
+  Cloud aligned;
+  pcl::transformPointCloud(*t.cloud, aligned, a.T);
+  score_both(aligned, scene, o.max_correspondence_distance, &a);
+  return a;
+}
+
+/// Point-to-point ICP from the SAC-IA pose; kept only when it scores better.
+void refine_icp(const Described& t, const Described& scene, const TemplateMatchingOptions& o, Alignment* a) {
+  pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
+  icp.setInputSource(t.cloud);
+  icp.setInputTarget(scene.cloud);
+  icp.setMaxCorrespondenceDistance(3.0 * o.max_correspondence_distance);
+  icp.setMaximumIterations(o.icp_iterations);
+  Cloud refined;
+  icp.align(refined, a->T);
+  if (!icp.hasConverged()) return;
+  Alignment r = *a;
+  r.T = icp.getFinalTransformation();
+  score_both(refined, scene, o.max_correspondence_distance, &r);
+  if (better(r, *a)) *a = r;
+}
+
+}  // namespace
+
 TemplateMatch match_templates(const TemplateDatabase& db, Span<const Vec3f> cluster_sensor,
                               const TemplateMatchingOptions& o) {
   TemplateMatch best;
@@ -158,46 +246,24 @@ TemplateMatch match_templates(const TemplateDatabase& db, Span<const Vec3f> clus
     return best;
   }
   const auto& impl = db.impl();
-  for (std::size_t v = 0; v < impl.views.size(); ++v) {
-    const Described& t = impl.views[v];
-    std::srand(o.seed + static_cast<unsigned>(v));  // SAC-IA draws with std::rand
-    pcl::SampleConsensusInitialAlignment<pcl::PointXYZ, pcl::PointXYZ, pcl::FPFHSignature33> sac;
-    sac.setInputSource(t.cloud);
-    sac.setSourceFeatures(t.features);
-    sac.setInputTarget(scene.cloud);
-    sac.setTargetFeatures(scene.features);
-    sac.setMinSampleDistance(o.min_sample_distance);
-    sac.setMaxCorrespondenceDistance(4.0 * o.max_correspondence_distance);
-    sac.setMaximumIterations(o.sac_iterations);
-    sac.setNumberOfSamples(o.sac_samples);
-    sac.setCorrespondenceRandomness(o.correspondence_randomness);
-    Cloud aligned;
-    sac.align(aligned);
-    Eigen::Matrix4f T = sac.getFinalTransformation();
-    if (o.refine_icp) {
-      pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> icp;
-      icp.setInputSource(t.cloud);
-      icp.setInputTarget(scene.cloud);
-      icp.setMaxCorrespondenceDistance(3.0 * o.max_correspondence_distance);
-      icp.setMaximumIterations(30);
-      Cloud refined;
-      icp.align(refined, T);
-      if (icp.hasConverged()) {
-        T = icp.getFinalTransformation();
-        aligned.swap(refined);
-      }
-    }
-    double fraction = 0, rms = 0;
-    score(aligned, scene.cloud, o.max_correspondence_distance, &fraction, &rms);
-    if (best.view < 0 || fraction > best.inlier_fraction || (fraction == best.inlier_fraction && rms < best.rms)) {
-      best.view = static_cast<int>(v);
-      best.object = impl.objects[v];
-      best.T_sensor_object = to_rigid(T);
-      best.inlier_fraction = fraction;
-      best.rms = rms;
-    }
+  std::vector<Alignment> candidates;
+  for (std::size_t v = 0; v < impl.views.size(); ++v) candidates.push_back(sac_align(impl.views[v], scene, v, o));
+  // ICP is the costly part: only the best SAC-IA alignments are refined.
+  std::sort(candidates.begin(), candidates.end(), better);
+  if (o.refine_icp) {
+    const std::size_t refine = std::min<std::size_t>(candidates.size(), std::size_t(o.icp_candidates));
+    for (std::size_t k = 0; k < refine; ++k) refine_icp(impl.views[candidates[k].view], scene, o, &candidates[k]);
+    std::sort(candidates.begin(), candidates.end(), better);
   }
-  best.accepted = best.inlier_fraction >= o.min_inlier_fraction && best.rms <= o.max_rms;
+  const Alignment& a = candidates.front();
+  best.view = static_cast<int>(a.view);
+  best.object = impl.objects[a.view];
+  best.T_sensor_object = to_rigid(a.T);
+  best.inlier_fraction = a.fraction;
+  best.rms = a.rms;
+  best.template_fraction = a.template_fraction;
+  best.accepted = best.inlier_fraction >= o.min_inlier_fraction && best.template_fraction >= o.min_template_fraction &&
+                  best.rms <= o.max_rms;
   return best;
 }
 

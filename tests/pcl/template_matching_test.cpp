@@ -70,7 +70,10 @@ TEST(TemplateMatching, RecoversThePoseFromAnUnseenViewpoint) {
   const RigidTransformd est = m.T_sensor_object.cast<double>();
   EXPECT_LT((est.translation - truth.translation).norm(), 0.01);
   EXPECT_LT(rotation_error_deg(est.rotation, truth.rotation), 5.0);
-  EXPECT_GT(m.inlier_fraction, 0.6);
+  // Measured 0.95 both ways, RMS 2.9 mm (1 mm noise, 5 mm voxels): margins to the thresholds.
+  EXPECT_GT(m.inlier_fraction, 0.85);
+  EXPECT_GT(m.template_fraction, 0.8);
+  EXPECT_LT(m.rms, 0.004);
   // Deterministic.
   const TemplateMatch again = match_templates(db, cluster, o);
   EXPECT_EQ(again.view, m.view);
@@ -85,7 +88,11 @@ TEST(TemplateMatching, RejectsAnotherObject) {
   const auto sphere = object_points(s.render(NoiseModel{0.001, 0, 0, 6, 3}));
   const TemplateMatch m = match_templates(db, sphere, o);
   ASSERT_TRUE(m.ok()) << m.message;
-  EXPECT_FALSE(m.accepted) << "inliers " << m.inlier_fraction << " rms " << m.rms;
+  EXPECT_FALSE(m.accepted) << "inliers " << m.inlier_fraction << " template " << m.template_fraction << " rms " << m.rms;
+  // Measured 0.61 / 0.48 / 5.8 mm: the best alignment of the bracket to a
+  // sphere fails every threshold.
+  EXPECT_LT(m.inlier_fraction, o.min_inlier_fraction);
+  EXPECT_LT(m.template_fraction, o.min_template_fraction);
 }
 
 TEST(TemplateMatching, BadInput) {
@@ -105,6 +112,20 @@ TEST(TemplateMatching, BadInput) {
   EXPECT_NE(why.find("feature_radius"), std::string::npos);
   EXPECT_THROW(TemplateDatabase{bad}, std::invalid_argument);
   EXPECT_EQ(match_templates(db, few, bad).status, DetectStatus::kInvalidOptions);
+  for (auto breaker : std::vector<void (*)(TemplateMatchingOptions&)>{
+           [](TemplateMatchingOptions& b) { b.max_sac_points = 2; }, [](TemplateMatchingOptions& b) { b.icp_candidates = 0; },
+           [](TemplateMatchingOptions& b) { b.icp_iterations = 0; },
+           [](TemplateMatchingOptions& b) { b.min_template_fraction = 1.5; },
+           [](TemplateMatchingOptions& b) { b.voxel_size = std::nanf(""); }, [](TemplateMatchingOptions& b) { b.sac_samples = 2; }}) {
+    TemplateMatchingOptions b;
+    breaker(b);
+    EXPECT_FALSE(b.validate(&why));
+    EXPECT_EQ(match_templates(db, few, b).status, DetectStatus::kInvalidOptions) << why;
+  }
+  // NaN points are skipped: a cloud of NaNs has no valid points.
+  std::vector<Vec3f> nans(500, Vec3f::Constant(std::nanf("")));
+  EXPECT_EQ(match_templates(db, nans, o).status, DetectStatus::kNoValidPoints);
+  EXPECT_EQ(match_templates(db, Span<const Vec3f>(), o).status, DetectStatus::kNoValidPoints);
   // Copies share the features; adding to a copy leaves the original alone.
   TemplateDatabase copy = db;
   const auto pts = object_points(render_object(pose(0, 35), 1));

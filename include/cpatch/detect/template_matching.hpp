@@ -15,10 +15,16 @@
 ///     const TemplateMatch m = match_templates(db, cluster_points_sensor, options);
 ///     if (m.accepted) use(m.T_sensor_object);
 ///
-/// Validation: the best template (by inlier fraction, then fitness) is
-/// accepted when at least min_inlier_fraction of the cluster's
-/// (downsampled) points lie within max_correspondence_distance of the
-/// aligned template and the RMS of those distances is within max_rms.
+/// Validation: the best template (by the smaller of its two inlier
+/// fractions, then RMS) is accepted when at least min_inlier_fraction of the
+/// cluster's (downsampled) points lie within max_correspondence_distance of
+/// the aligned template, at least min_template_fraction of the template's
+/// points lie that near the cluster (a template view shows parts the
+/// cluster may not, hence the lower bound), and the RMS of the cluster-side
+/// distances is within max_rms.
+///
+/// Cost: SAC-IA aligns an even subsample (max_sac_points) of every view;
+/// ICP refines only the icp_candidates best alignments.
 ///
 /// Thread safety: matching calls std::srand (PCL's SAC-IA draws with
 /// std::rand) so that results are deterministic; do not match on several
@@ -41,14 +47,18 @@ struct TemplateMatchingOptions {
   float voxel_size = 0.005f;                   ///< templates and clusters are downsampled to this grid [m] (> 0)
   float normal_radius = 0.015f;                ///< normal estimation radius [m] (> voxel_size)
   float feature_radius = 0.035f;               ///< FPFH radius [m] (> normal_radius)
-  int sac_iterations = 1000;                   ///< SAC-IA hypotheses per template (>= 1)
+  int sac_iterations = 300;                    ///< SAC-IA hypotheses per template (>= 1)
+  std::size_t max_sac_points = 200;            ///< SAC-IA aligns an even subsample of this many template points (>= 3)
   int sac_samples = 3;                         ///< correspondences per hypothesis (>= 3)
   int correspondence_randomness = 5;           ///< nearest features to draw a correspondence from (>= 1)
   float min_sample_distance = 0.02f;           ///< between a hypothesis' samples [m] (>= 0)
   float max_correspondence_distance = 0.01f;   ///< inlier distance of the score [m] (> 0)
-  bool refine_icp = true;                      ///< refine the best alignment by point-to-point ICP
-  double min_inlier_fraction = 0.6;            ///< acceptance, in (0, 1]
-  double max_rms = 0.006;                      ///< acceptance: RMS inlier distance [m] (> 0)
+  bool refine_icp = true;                      ///< refine the best alignments by point-to-point ICP
+  int icp_candidates = 2;                      ///< how many of the best SAC-IA alignments ICP refines (>= 1)
+  int icp_iterations = 30;                     ///< ICP iterations (>= 1)
+  double min_inlier_fraction = 0.8;            ///< acceptance: cluster points near the aligned template, in (0, 1]
+  double min_template_fraction = 0.6;          ///< acceptance: aligned template points near the cluster, in [0, 1]
+  double max_rms = 0.005;                      ///< acceptance: RMS inlier distance [m] (> 0)
   std::size_t min_points = 30;                 ///< fewer points after downsampling: rejected (>= 3)
   unsigned seed = 1;                           ///< seeds std::rand for SAC-IA
 
@@ -62,14 +72,19 @@ struct TemplateMatchingOptions {
     if (!(feature_radius > normal_radius))
       return fail("feature_radius = " + std::to_string(feature_radius) + ", expected > normal_radius");
     if (sac_iterations < 1) return fail("sac_iterations = " + std::to_string(sac_iterations) + ", expected >= 1");
+    if (max_sac_points < 3) return fail("max_sac_points = " + std::to_string(max_sac_points) + ", expected >= 3");
     if (sac_samples < 3) return fail("sac_samples = " + std::to_string(sac_samples) + ", expected >= 3");
     if (correspondence_randomness < 1)
       return fail("correspondence_randomness = " + std::to_string(correspondence_randomness) + ", expected >= 1");
+    if (icp_candidates < 1) return fail("icp_candidates = " + std::to_string(icp_candidates) + ", expected >= 1");
+    if (icp_iterations < 1) return fail("icp_iterations = " + std::to_string(icp_iterations) + ", expected >= 1");
     if (!(min_sample_distance >= 0)) return fail("min_sample_distance must be >= 0");
     if (!(max_correspondence_distance > 0))
       return fail("max_correspondence_distance = " + std::to_string(max_correspondence_distance) + ", expected > 0");
     if (!(min_inlier_fraction > 0 && min_inlier_fraction <= 1))
       return fail("min_inlier_fraction = " + std::to_string(min_inlier_fraction) + ", expected in (0, 1]");
+    if (!(min_template_fraction >= 0 && min_template_fraction <= 1))
+      return fail("min_template_fraction = " + std::to_string(min_template_fraction) + ", expected in [0, 1]");
     if (!(max_rms > 0)) return fail("max_rms = " + std::to_string(max_rms) + ", expected > 0");
     if (min_points < 3) return fail("min_points = " + std::to_string(min_points) + ", expected >= 3");
     return true;
@@ -117,6 +132,7 @@ struct TemplateMatch {
   RigidTransformf T_sensor_object = RigidTransformf::identity();  ///< maps template points into the sensor frame
   double inlier_fraction = 0;   ///< cluster points within max_correspondence_distance of the aligned template
   double rms = 0;               ///< RMS distance of those points [m]
+  double template_fraction = 0; ///< aligned template points within max_correspondence_distance of the cluster
   std::size_t cluster_points = 0;  ///< after downsampling
   bool ok() const { return status == DetectStatus::kOk; }
 };
