@@ -357,10 +357,11 @@ inline ClusterModel fit_other_models(const OrganizedView& view, const ClusterMod
   return best;
 }
 
-}  // namespace detail
 
-/// Method I on one frame; `ws` keeps the buffers between frames.
-inline void detect_cluster_models(const OrganizedView& view, const ClusterModelOptions& options,
+
+/// Method I's first part: checks, the valid mask and step 1 (planes out of
+/// ws->mask). False with out->status set when the frame cannot be used.
+inline bool cluster_models_planes(const OrganizedView& view, const ClusterModelOptions& options,
                                   ClusterModelsWorkspace* ws, ClusterModelsResult* out) {
   out->status = DetectStatus::kOk;
   out->message.clear();
@@ -371,6 +372,7 @@ inline void detect_cluster_models(const OrganizedView& view, const ClusterModelO
   auto fail = [&](DetectStatus s, const std::string& m) {
     out->status = s;
     out->message = m;
+    return false;
   };
   std::string why;
   if (!options.validate(&why)) return fail(DetectStatus::kInvalidOptions, why);
@@ -385,14 +387,12 @@ inline void detect_cluster_models(const OrganizedView& view, const ClusterModelO
     valid += ws->mask[i];
   }
   if (valid == 0) return fail(DetectStatus::kNoValidPoints, "the cloud has no valid points");
-  detail::remove_planes(view, options, valid, &ws->mask, &ws->plane_search, &out->planes);
-  ws->width = std::size_t(view.width());
-  ws->removed.assign(view.size(), 0);
-  for (std::size_t i = 0; i < view.size(); ++i) ws->removed[i] = view.is_valid(i) && !ws->mask[i];
-  grid_clusters(view, options.clustering, ws->mask, &out->clusters);
-  out->models.resize(out->clusters.size());
-  ws->claimed.assign(view.size(), 0);
-  detail::cluster_boxes(view, out->clusters, ws);
+  remove_planes(view, options, valid, &ws->mask, &ws->plane_search, &out->planes);
+  return true;
+}
+
+/// The frame's intrinsics (given, estimated, or the Kinect's) into ws.
+inline void cluster_models_intrinsics(const OrganizedView& view, ClusterModelsWorkspace* ws) {
   if (view.has_intrinsics()) {
     ws->intrinsics = view.intrinsics();
   } else {
@@ -403,33 +403,62 @@ inline void detect_cluster_models(const OrganizedView& view, const ClusterModelO
   }
   ws->focal_px = ws->intrinsics.fx;
   ws->view = &view;
+}
+
+/// The model of cluster k after its ring searches: the first valve's ring,
+/// else the best of plane, sphere and cylinder.
+inline void cluster_model(const OrganizedView& view, const ClusterModelOptions& options, std::size_t k,
+                          std::size_t before, ClusterModelsWorkspace* ws, ClusterModelsResult* out) {
+  ClusterModel& model = out->models[k];
+  if (out->valves.size() > before) {
+    const ValveDetection& v = out->valves[before];
+    model.type = ModelType::kRing;
+    model.shape = v.ring;
+    model.inliers = v.inliers.size();
+    model.inlier_fraction = double(v.inliers.size()) / double(out->clusters.cluster_size(k));
+    model.first_valve = int(before);
+  } else if (options.fit_other_models) {
+    gather_cluster(view, out->clusters, k, ws);
+    if (ws->points.size() >= 10) model = fit_other_models(view, options, static_cast<std::uint32_t>(k), ws);
+  }
+}
+
+/// Method I's second part, on the plane-free ws->mask: steps 2-4
+/// (clusters, rings, other models).
+inline void cluster_models_fit(const OrganizedView& view, const ClusterModelOptions& options,
+                               ClusterModelsWorkspace* ws, ClusterModelsResult* out) {
+  ws->width = std::size_t(view.width());
+  ws->removed.assign(view.size(), 0);
+  for (std::size_t i = 0; i < view.size(); ++i) ws->removed[i] = view.is_valid(i) && !ws->mask[i];
+  grid_clusters(view, options.clustering, ws->mask, &out->clusters);
+  out->models.assign(out->clusters.size(), ClusterModel{});
+  out->valves.clear();
+  ws->claimed.assign(view.size(), 0);
+  cluster_boxes(view, out->clusters, ws);
+  cluster_models_intrinsics(view, ws);
   for (std::size_t k = 0; k < out->clusters.size(); ++k) {
     const auto cluster = static_cast<std::uint32_t>(k);
-    detail::gather_cluster(view, out->clusters, k, ws);
+    gather_cluster(view, out->clusters, k, ws);
     const std::size_t before = out->valves.size();
     int misses = 0;  // two searches in a row without a valve end the cluster
     for (int attempt = 0; attempt < options.max_circles_per_cluster && misses < 2 &&
                           ws->points.size() >= options.min_ring_points;
          ++attempt) {
-      misses = detail::search_ring(view, out->clusters, options, cluster, attempt, ws, &out->valves) ? 0 : misses + 1;
+      misses = search_ring(view, out->clusters, options, cluster, attempt, ws, &out->valves) ? 0 : misses + 1;
     }
-    detail::suppress_duplicates(before, &out->valves);
-    ClusterModel& model = out->models[k];
-    if (out->valves.size() > before) {
-      const ValveDetection& v = out->valves[before];
-      model.type = ModelType::kRing;
-      model.shape = v.ring;
-      model.inliers = v.inliers.size();
-      model.inlier_fraction = double(v.inliers.size()) / double(out->clusters.cluster_size(k));
-      model.first_valve = int(before);
-    } else if (options.fit_other_models) {
-      detail::gather_cluster(view, out->clusters, k, ws);
-      if (ws->points.size() >= 10) model = detail::fit_other_models(view, options, cluster, ws);
-    }
+    suppress_duplicates(before, &out->valves);
+    cluster_model(view, options, k, before, ws, out);
   }
 }
 
-/// Convenience overload with fresh buffers.
+}  // namespace detail
+
+/// Method I on one frame; `ws` keeps the buffers between frames.
+inline void detect_cluster_models(const OrganizedView& view, const ClusterModelOptions& options,
+                                  ClusterModelsWorkspace* ws, ClusterModelsResult* out) {
+  if (detail::cluster_models_planes(view, options, ws, out)) detail::cluster_models_fit(view, options, ws, out);
+}
+
 inline ClusterModelsResult detect_cluster_models(const OrganizedView& view, const ClusterModelOptions& options = {}) {
   ClusterModelsWorkspace ws;
   ClusterModelsResult out;
