@@ -5,6 +5,8 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <sstream>
+#include <string>
 
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/console/print.h>
@@ -40,6 +42,48 @@ double read_scalar(const pcl::PCLPointCloud2& c, const pcl::PCLPointField& f, st
   }
 }
 
+/// Checks the header's shape before PCL sees the file: PCL 1.13's reader
+/// crashes on some files that are no PCD at all (text without a header).
+/// Requires, before DATA, only comments and known keywords, FIELDS / SIZE /
+/// TYPE (/ COUNT) of one length, WIDTH, HEIGHT, POINTS, and a known DATA kind.
+bool plausible_header(const std::string& path, std::string* why) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::size_t fields = 0, sizes = 0, types = 0, counts = 0;
+  bool width = false, height = false, points = false;
+  auto words = [](std::istringstream& ls) {
+    std::size_t n = 0;
+    for (std::string w; ls >> w;) ++n;
+    return n;
+  };
+  for (int k = 0; k < 64 && std::getline(in, line); ++k) {
+    std::istringstream ls(line);
+    std::string key;
+    if (!(ls >> key) || key[0] == '#') continue;
+    if (key == "VERSION" || key == "VIEWPOINT") continue;
+    if (key == "FIELDS" || key == "COLUMNS") fields = words(ls);
+    else if (key == "SIZE") sizes = words(ls);
+    else if (key == "TYPE") types = words(ls);
+    else if (key == "COUNT") counts = words(ls);
+    else if (key == "WIDTH") width = true;
+    else if (key == "HEIGHT") height = true;
+    else if (key == "POINTS") points = true;
+    else if (key == "DATA") {
+      std::string kind;
+      ls >> kind;
+      if (kind != "ascii" && kind != "binary" && kind != "binary_compressed") break;
+      if (fields == 0 || sizes != fields || types != fields || (counts != 0 && counts != fields)) break;
+      if (!width || !points) break;
+      (void)height;  // optional in old files: PCL assumes 1
+      return true;
+    } else {
+      break;
+    }
+  }
+  *why = "not a PCD file (no valid header: FIELDS, SIZE, TYPE, WIDTH, POINTS, DATA)";
+  return false;
+}
+
 bool field_fits(const pcl::PCLPointCloud2& c, const pcl::PCLPointField& f, std::size_t bytes) {
   return f.offset + bytes <= c.point_step;
 }
@@ -67,6 +111,8 @@ PcdReadResult read_pcd(const std::string& path, const PcdReadOptions& options) {
     return r;
   };
   if (!std::ifstream(path).good()) return fail(PcdStatus::kFileNotFound, "cannot open file");
+  std::string why;
+  if (!plausible_header(path, &why)) return fail(PcdStatus::kMalformed, why);
 
   pcl::PCLPointCloud2 blob;
   {
