@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include "cloud/synthetic_scene.hpp"
+#include "cpatch/sim/ground_truth.hpp"
+#include "cpatch/sim/renderer.hpp"
+#include "cpatch/sim/valve_scene.hpp"
 
 namespace cpatch {
 namespace {
@@ -131,6 +134,64 @@ TEST(TemplateMatching, BadInput) {
   const auto pts = object_points(render_object(pose(0, 35), 1));
   EXPECT_GE(copy.add_view("again", pts, Vec3f::Zero()), 0);
   EXPECT_EQ(copy.size(), db.size() + 1);
+}
+
+/// A sim valve wheel seen from `yaw_deg` around it, `distance` away, Kinect
+/// noise: its points (labels of the valve object) and its truth.
+struct ValveView {
+  std::vector<Vec3f> points_sensor;
+  sim::ValveTruth truth;
+};
+
+ValveView render_valve(double yaw_deg, double distance, std::uint64_t seed) {
+  sim::ValveSceneOptions o;
+  o.valve = sim::ValveOptions::from_outer_radius(0.12, 0.035);
+  o.sensor_yaw_deg = yaw_deg;
+  o.sensor_pitch_deg = 10.0;
+  o.sensor_distance_m = distance;
+  const sim::SceneResult s = sim::make_valve_scene(o);
+  EXPECT_TRUE(s.ok()) << s.message;
+  sim::RenderOptions ro;
+  ro.colors = false;
+  ro.seed = seed;
+  const sim::RenderResult r = sim::render(s.scene, s.scene.T_world_sensor_default, PinholeIntrinsics::kinect_vga(), ro);
+  EXPECT_TRUE(r.ok()) << r.message;
+  ValveView v;
+  v.truth = sim::ground_truth(s.scene, s.scene.T_world_sensor_default, PinholeIntrinsics::kinect_vga(), &r).valves.at(0);
+  const std::uint32_t lo = v.truth.ring_label, hi = lo + sim::kLabelsPerObject;
+  for (std::size_t i = 0; i < r.cloud.size(); ++i) {
+    if (r.cloud.labels[i] >= lo && r.cloud.labels[i] < hi && r.cloud.points[i].allFinite()) v.points_sensor.push_back(r.cloud.points[i]);
+  }
+  return v;
+}
+
+TEST(TemplateMatching, SimulatorTemplatesOfAValve) {
+  // Offline: five views of the wheel rendered by cpatch::sim, in the valve frame.
+  TemplateMatchingOptions o;
+  TemplateDatabase db(o);
+  for (double yaw : {-50.0, -25.0, 0.0, 25.0, 50.0}) {
+    const ValveView v = render_valve(yaw, 1.0, std::uint64_t(100 + yaw));
+    const RigidTransformd& T = v.truth.T_sensor_valve;
+    std::vector<Vec3f> pts_valve;
+    for (const Vec3f& p : v.points_sensor) pts_valve.push_back(T.inverse_apply(p.cast<double>()).cast<float>());
+    std::string why;
+    EXPECT_GE(db.add_view("valve", pts_valve, T.inverse_apply(Vec3d::Zero()).cast<float>(), &why), 0) << why;
+  }
+  ASSERT_EQ(db.size(), 5u);
+  // Online: an unseen viewpoint and distance.
+  const ValveView seen = render_valve(12.0, 1.3, 7);
+  const TemplateMatch m = match_templates(db, seen.points_sensor, o);
+  ASSERT_TRUE(m.ok()) << m.message;
+  EXPECT_TRUE(m.accepted) << "inliers " << m.inlier_fraction << " template " << m.template_fraction << " rms " << m.rms;
+  // The wheel's spokes repeat every 360/n degrees, so only the centre and
+  // the axis are checked. Measured: centre 3.2 mm, axis 1.2 deg, inlier
+  // fractions 0.94 / 0.94, RMS 4.1 mm (depth noise at 1.3 m is near 5 mm
+  // voxels' size); bounds: 1 cm and 4 deg.
+  const RigidTransformd est = m.T_sensor_object.cast<double>();
+  EXPECT_LT((est.translation - seen.truth.centre_sensor).norm(), 0.01);
+  const double axis_deg =
+      std::acos(std::min(1.0, std::abs(est.rotation.col(2).dot(seen.truth.normal_sensor)))) * 180 / kPi<double>;
+  EXPECT_LT(axis_deg, 4.0);
 }
 
 }  // namespace
