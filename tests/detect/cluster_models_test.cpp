@@ -103,3 +103,27 @@ TEST(ClusterModels, BadInput) {
 
 }  // namespace
 }  // namespace cpatch
+
+namespace cpatch {
+namespace {
+
+TEST(RingValidation, FastAtan2MatchesStd) {
+  // The sector angle of the ring tests: within 1e-5 rad everywhere,
+  // including the axes, the octant borders and the origin.
+  double worst = 0;
+  for (int i = 0; i < 3600; ++i) {
+    const double a = -kPi<double> + 2 * kPi<double> * i / 3600.0;
+    for (double r : {1e-6, 0.3, 250.0}) {
+      const double y = r * std::sin(a), x = r * std::cos(a);
+      worst = std::max(worst, std::abs(detail::fast_atan2(y, x) - std::atan2(y, x)));
+    }
+  }
+  EXPECT_LT(worst, 1e-5);
+  for (const auto& [y, x] : std::vector<std::pair<double, double>>{{0, 1}, {1, 0}, {0, -1}, {-1, 0}, {1, 1}, {-1, -1}}) {
+    EXPECT_NEAR(detail::fast_atan2(y, x), std::atan2(y, x), 1e-5) << y << " " << x;
+  }
+  EXPECT_EQ(detail::fast_atan2(0, 0), 0.0);
+}
+
+}  // namespace
+}  // namespace cpatch

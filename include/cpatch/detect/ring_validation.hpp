@@ -85,6 +85,22 @@ inline double torus_residual(const RingFit& ring, const Vec3d& p) { return ring.
 /// entries) receives 1 for ring points, 2 for the other points of the region
 /// from slab_height behind to a ring radius in front (spokes, hub, knobs:
 /// what a detection claims), 0 else.
+namespace detail {
+/// atan2(y, x) in [-pi, pi] to within 1e-5 rad (octant reduction and a
+/// minimax polynomial): the 10 degree sectors of the ring tests need far
+/// less, and std::atan2 was a tenth of Method I's time.
+inline double fast_atan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double hi = std::max(ax, ay), lo = std::min(ax, ay);
+  if (hi == 0) return 0.0;
+  const double t = lo / hi, t2 = t * t;
+  double r = t * (0.99997726 + t2 * (-0.33262347 + t2 * (0.19354346 + t2 * (-0.11643287 + t2 * (0.05265332 + t2 * -0.01172120)))));
+  if (ay > ax) r = 0.5 * kPi<double> - r;
+  if (x < 0) r = kPi<double> - r;
+  return y < 0 ? -r : r;
+}
+}  // namespace detail
+
 inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& ring, const RingTolerances& tol,
                                       std::uint8_t* is_ring = nullptr) {
   RingStatistics s;
@@ -107,7 +123,7 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
     const double rho = q.norm();
     if (rho > outer) continue;
     if (is_ring) is_ring[i] = 2;
-    const double dist = std::hypot(h, rho - c.radius);
+    const double dist = std::sqrt(h * h + (rho - c.radius) * (rho - c.radius));  // no overflow at these scales
     const double e = dist - a;
     // The residual's gradient: from the nearest point of the centre circle to p.
     const Vec3d g = dist > 0 ? Vec3d((h * c.normal + (rho > 0 ? (rho - c.radius) / rho : 0.0) * q) / dist) : c.normal;
@@ -118,7 +134,7 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
     if (std::abs(e) <= tol_i) {
       ++s.slab_points;
       ++s.ring_points;
-      const double ang = std::atan2(q.dot(t2), q.dot(t1));
+      const double ang = detail::fast_atan2(q.dot(t2), q.dot(t1));
       sectors[std::min<std::size_t>(35, std::size_t((ang + kPi<double>) / (2 * kPi<double>) * 36.0))]++;
       if (is_ring) is_ring[i] = 1;
     } else {
