@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libpcl-dev libceres-dev liburdfdom-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libpng-dev
+  doxygen
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -18,7 +18,7 @@ using Vec3d = Vec3<double>;
 using Mat3f = Mat3<float>;
 using Mat3d = Mat3<double>;
 
-/// Scalar constants that do not depend on <cmath> macros.
+/// Scalar constants that do not depend on `<cmath>` macros.
 template <typename S> constexpr S kPi = S(3.14159265358979323846264338327950288);
 
 /// True when every coefficient of an Eigen expression is finite.

@@ -113,7 +113,7 @@ GraspAffordance<S> select_grasp(const CandidateSet<S>& set, const RefineContext<
   return g;
 }
 
-/// Runs `pipeline` (a Pipeline<...> or a RuntimePipeline<S>) on `set`, then
+/// Runs `pipeline` (a `Pipeline<...>` or a `RuntimePipeline<S>`) on `set`, then
 /// select_grasp; a failed check comes back as the status with its message.
 template <typename PipelineT, typename S>
 GraspAffordance<S> refine_grasp(const PipelineT& pipeline, CandidateSet<S>& set, const RefineContext<S>& context) {

@@ -50,7 +50,7 @@ inline const char* to_string(JointType t) {
 struct Joint {
   std::string name;
   JointType type = JointType::kFixed;
-  RigidTransformd T_parent_joint;  ///< joint frame in the parent link frame at q = 0 (URDF <origin>)
+  RigidTransformd T_parent_joint;  ///< joint frame in the parent link frame at q = 0 (URDF `<origin>`)
   Vec3d axis = Vec3d::UnitZ();     ///< motion axis in the joint frame; normalised by the chain
   double lower = -std::numeric_limits<double>::infinity();  ///< [rad] or [m]; -inf: unbounded
   double upper = std::numeric_limits<double>::infinity();   ///< [rad] or [m]; +inf: unbounded

@@ -1,0 +1,12 @@
+# Runs Doxygen on docs/Doxyfile and fails when it wrote any warning.
+file(REMOVE_RECURSE "${OUT_DIR}")
+file(MAKE_DIRECTORY "${OUT_DIR}")
+set(ENV{CPATCH_DOXYGEN_OUT} "${OUT_DIR}")
+execute_process(COMMAND "${DOXYGEN}" docs/Doxyfile WORKING_DIRECTORY "${SOURCE_DIR}" RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "doxygen exited with ${rc}")
+endif()
+file(READ "${OUT_DIR}/warnings.log" warnings)
+if(NOT warnings STREQUAL "")
+  message(FATAL_ERROR "Doxygen warnings:\n${warnings}")
+endif()

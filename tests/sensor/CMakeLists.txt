@@ -1,0 +1,1 @@
+cpatch_add_gtest(sensor_test SOURCES range_error_model_test.cpp pinhole_intrinsics_test.cpp)
