@@ -1,15 +1,20 @@
 # One executable per example file; each is a small, complete program a user
-# can copy. Examples that include a cpatch/pcl/ header link cpatch::pcl.
+# can copy. Examples that include a cpatch/pcl/ (cpatch/viz/) header link
+# cpatch::pcl (cpatch::viz).
 file(GLOB example_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 foreach(source ${example_sources})
   get_filename_component(name "${source}" NAME_WE)
   file(STRINGS "${source}" pcl_includes REGEX "#include \"cpatch/pcl/")
-  if(pcl_includes AND NOT TARGET cpatch::pcl)
+  file(STRINGS "${source}" viz_includes REGEX "#include \"cpatch/viz/")
+  if((pcl_includes AND NOT TARGET cpatch::pcl) OR (viz_includes AND NOT TARGET cpatch::viz))
     continue()
   endif()
   add_executable(example_${name} "${source}")
   set_target_properties(example_${name} PROPERTIES OUTPUT_NAME "${name}")
   target_link_libraries(example_${name} PRIVATE cpatch::core)
+  if(viz_includes)
+    target_link_libraries(example_${name} PRIVATE cpatch::viz)
+  endif()
   if(pcl_includes)
     target_link_libraries(example_${name} PRIVATE cpatch::pcl)
     cpatch_configure_target(example_${name} USES_PCL)

@@ -1,0 +1,192 @@
+#pragma once
+/// \file
+/// 2D drawing on an Image in pixel coordinates (the intrinsics' u, v; pixel
+/// centres at integers): antialiased lines and discs, filled polygons.
+/// Coverage-based antialiasing: a pixel is painted with opacity alpha times
+/// the fraction of it (approximated by its centre's distance to the shape's
+/// edge) that the shape covers. Everything clips to the image; coordinates
+/// far outside it (a point just in front of the camera projects to 1e6 px)
+/// cost nothing beyond the clip. Non-finite coordinates draw nothing.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <utility>
+#include <vector>
+
+#include "cpatch/core/types.hpp"
+#include "cpatch/viz/image.hpp"
+
+namespace cpatch::viz {
+
+using Vec2d = cpatch::Vec2<double>;
+
+/// How a line is drawn.
+struct Stroke {
+  Rgb8 colour{255, 255, 255};
+  double width_px = 1.5;  ///< full width [px]
+  float alpha = 1.0f;     ///< opacity in [0, 1]
+};
+
+namespace detail {
+
+/// Liang-Barsky: clips segment a-b to the box [lo, hi]^2 in place; false when nothing is left.
+inline bool clip_segment(Vec2d* a, Vec2d* b, const Vec2d& lo, const Vec2d& hi) {
+  const Vec2d d = *b - *a;
+  double t0 = 0.0, t1 = 1.0;
+  const auto edge = [&](double p, double q) {  // the part with p t <= q survives
+    if (p == 0.0) return q >= 0.0;
+    const double t = q / p;
+    if (p < 0.0) {
+      if (t > t1) return false;
+      t0 = std::max(t0, t);
+    } else {
+      if (t < t0) return false;
+      t1 = std::min(t1, t);
+    }
+    return true;
+  };
+  if (!edge(-d.x(), a->x() - lo.x()) || !edge(d.x(), hi.x() - a->x()) || !edge(-d.y(), a->y() - lo.y()) ||
+      !edge(d.y(), hi.y() - a->y()))
+    return false;
+  const Vec2d a0 = *a;
+  *a = a0 + t0 * d;
+  *b = a0 + t1 * d;
+  return true;
+}
+
+inline double segment_distance(const Vec2d& p, const Vec2d& a, const Vec2d& b) {
+  const Vec2d d = b - a;
+  const double len2 = d.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+  return (p - (a + t * d)).norm();
+}
+
+inline float coverage(double half_width, double distance) {
+  return static_cast<float>(std::clamp(half_width + 0.5 - distance, 0.0, 1.0));
+}
+
+}  // namespace detail
+
+namespace detail {
+
+/// Calls visit(u, v, coverage) for every image pixel the thick segment a-b
+/// (half width hw, round caps) covers in part.
+template <typename Visit>
+void rasterize_segment(int width, int height, Vec2d a, Vec2d b, double hw, Visit&& visit) {
+  if (width <= 0 || height <= 0 || !(a.allFinite() && b.allFinite()) || !(hw > 0.0)) return;
+  const double pad = hw + 2.0;
+  if (!clip_segment(&a, &b, Vec2d(-pad, -pad), Vec2d(width - 1 + pad, height - 1 + pad))) return;
+  const Vec2d d = b - a;
+  const bool steep = std::abs(d.y()) > std::abs(d.x());
+  const double major = steep ? d.y() : d.x();
+  const double a_major = steep ? a.y() : a.x(), b_major = steep ? b.y() : b.x();
+  // Walk the major axis; across it, the thick line spans (hw + 1) / cos(angle) pixels.
+  const double across = (hw + 1.0) * (std::abs(major) > 0.0 ? d.norm() / std::abs(major) : 1.0);
+  const int m_lo = std::max(0, static_cast<int>(std::ceil(std::min(a_major, b_major) - hw - 1.0)));
+  const int m_hi = std::min((steep ? height : width) - 1, static_cast<int>(std::floor(std::max(a_major, b_major) + hw + 1.0)));
+  const int k_max = (steep ? width : height) - 1;
+  for (int m = m_lo; m <= m_hi; ++m) {
+    const double s = std::abs(major) > 0.0 ? std::clamp((m - a_major) / major, 0.0, 1.0) : 0.0;
+    const double c = steep ? a.x() + s * d.x() : a.y() + s * d.y();
+    const int k_lo = std::max(0, static_cast<int>(std::ceil(c - across)));
+    const int k_hi = std::min(k_max, static_cast<int>(std::floor(c + across)));
+    for (int k = k_lo; k <= k_hi; ++k) {
+      const int u = steep ? k : m, v = steep ? m : k;
+      const float cov = coverage(hw, segment_distance(Vec2d(u, v), a, b));
+      if (cov > 0.0f) visit(u, v, cov);
+    }
+  }
+}
+
+}  // namespace detail
+
+/// An antialiased segment from a to b with round caps.
+inline void draw_line(Image& image, const Vec2d& a, const Vec2d& b, const Stroke& stroke) {
+  detail::rasterize_segment(image.width(), image.height(), a, b, 0.5 * stroke.width_px,
+                            [&](int u, int v, float cov) { image.blend(u, v, stroke.colour, stroke.alpha * cov); });
+}
+
+/// Segments drawn as one shape: each pixel is painted once, with the
+/// largest coverage any segment gives it, so the joints of a polyline do
+/// not darken and a translucent line is even.
+inline void draw_segments(Image& image, const std::vector<std::array<Vec2d, 2>>& segments, const Stroke& stroke) {
+  if (segments.empty() || image.empty()) return;
+  std::vector<std::pair<std::size_t, float>> hits;
+  const auto w = static_cast<std::size_t>(image.width());
+  for (const auto& s : segments)
+    detail::rasterize_segment(image.width(), image.height(), s[0], s[1], 0.5 * stroke.width_px, [&](int u, int v, float cov) {
+      hits.emplace_back(static_cast<std::size_t>(v) * w + static_cast<std::size_t>(u), cov);
+    });
+  std::sort(hits.begin(), hits.end(),
+            [](const auto& x, const auto& y) { return x.first < y.first || (x.first == y.first && x.second > y.second); });
+  for (std::size_t k = 0; k < hits.size(); ++k) {
+    if (k > 0 && hits[k].first == hits[k - 1].first) continue;  // the first of a run has the largest coverage
+    image.blend(static_cast<int>(hits[k].first % w), static_cast<int>(hits[k].first / w), stroke.colour,
+                stroke.alpha * hits[k].second);
+  }
+}
+
+/// Consecutive segments through `points`, and back to the first when `closed`, as one shape (draw_segments()).
+inline void draw_polyline(Image& image, const std::vector<Vec2d>& points, bool closed, const Stroke& stroke) {
+  const std::size_t n = points.size();
+  std::vector<std::array<Vec2d, 2>> segments;
+  if (n == 1) segments.push_back({points[0], points[0]});
+  for (std::size_t i = 0; i + 1 < n; ++i) segments.push_back({points[i], points[i + 1]});
+  if (closed && n > 2) segments.push_back({points[n - 1], points[0]});
+  draw_segments(image, segments, stroke);
+}
+
+/// An antialiased filled disc of radius `radius_px` about `centre`.
+inline void fill_disc(Image& image, const Vec2d& centre, double radius_px, Rgb8 colour, float alpha = 1.0f) {
+  if (image.empty() || !centre.allFinite() || !(radius_px > 0.0)) return;
+  const int u0 = std::max(0, static_cast<int>(std::floor(centre.x() - radius_px - 1.0)));
+  const int u1 = std::min(image.width() - 1, static_cast<int>(std::ceil(centre.x() + radius_px + 1.0)));
+  const int v0 = std::max(0, static_cast<int>(std::floor(centre.y() - radius_px - 1.0)));
+  const int v1 = std::min(image.height() - 1, static_cast<int>(std::ceil(centre.y() + radius_px + 1.0)));
+  for (int v = v0; v <= v1; ++v)
+    for (int u = u0; u <= u1; ++u) {
+      const float cov = detail::coverage(radius_px, (Vec2d(u, v) - centre).norm());
+      if (cov > 0.0f) image.blend(u, v, colour, alpha * cov);
+    }
+}
+
+/// Fills the polygon through `points` (even-odd rule, pixel centres
+/// inside; each pixel is painted once, so a translucent fill is even).
+/// Edges are not antialiased: draw the outline on top for that.
+inline void fill_polygon(Image& image, const std::vector<Vec2d>& points, Rgb8 colour, float alpha = 1.0f) {
+  const std::size_t n = points.size();
+  if (image.empty() || n < 3) return;
+  double y_lo = points[0].y(), y_hi = points[0].y();
+  for (const Vec2d& p : points) {
+    if (!p.allFinite()) return;
+    y_lo = std::min(y_lo, p.y());
+    y_hi = std::max(y_hi, p.y());
+  }
+  const int v0 = std::max(0, static_cast<int>(std::ceil(y_lo)));
+  const int v1 = std::min(image.height() - 1, static_cast<int>(std::floor(y_hi)));
+  std::vector<double> xs;
+  for (int v = v0; v <= v1; ++v) {
+    xs.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2d& p = points[i];
+      const Vec2d& q = points[(i + 1) % n];
+      if ((p.y() <= v) != (q.y() <= v)) xs.push_back(p.x() + (v - p.y()) * (q.x() - p.x()) / (q.y() - p.y()));
+    }
+    std::sort(xs.begin(), xs.end());
+    for (std::size_t k = 0; k + 1 < xs.size(); k += 2) {
+      const int u0 = std::max(0, static_cast<int>(std::ceil(xs[k])));
+      const int u1 = std::min(image.width() - 1, static_cast<int>(std::ceil(xs[k + 1])) - 1);
+      for (int u = u0; u <= u1; ++u) image.blend(u, v, colour, alpha);
+    }
+  }
+}
+
+/// Fills the axis-aligned rectangle [u0, u1] x [v0, v1] (inclusive, clipped).
+inline void fill_rect(Image& image, int u0, int v0, int u1, int v1, Rgb8 colour, float alpha = 1.0f) {
+  for (int v = std::max(0, v0); v <= std::min(image.height() - 1, v1); ++v)
+    for (int u = std::max(0, u0); u <= std::min(image.width() - 1, u1); ++u) image.blend(u, v, colour, alpha);
+}
+
+}  // namespace cpatch::viz
