@@ -4,7 +4,10 @@
 // frame, the valve circle, a legend) and a PLY scene for MeshLab or
 // CloudCompare (the cloud, the patch meshes, the grasp-frame gizmo).
 //
-//   overlay_demo [--out PREFIX] [--seed N]     writes PREFIX.png, PREFIX.ply
+//   overlay_demo [--out PREFIX] [--seed N]
+//
+// writes PREFIX.png (the overlay on a shaded grey depth image),
+// PREFIX_depth.png (the depth image alone, viridis) and PREFIX.ply.
 //
 // The valve circle comes from the simulator's ground truth, standing in for
 // a detector; seeds are spread over the ring's pixels, with a few more on
@@ -147,14 +150,18 @@ int main(int argc, char** argv) {
   viz::append_circle(ply, scene.circles[0]);
   scene.title = grasp.found() ? "grasp on patch " + std::to_string(grasp.candidate) : "no grasp: " + grasp.message;
 
-  viz::DepthImageOptions depth;
-  depth.colour_map = viz::ColourMap::kGrey;
-  viz::ImageResult background = viz::depth_image(view, depth);
+  const viz::ImageResult depth = viz::depth_image(view);  // viridis, near yellow
+  if (!depth.ok()) return fail(depth.message);
+  if (!viz::write_png(depth.image, prefix + "_depth.png", &why)) return fail(why);
+  viz::DepthImageOptions grey;
+  grey.colour_map = viz::ColourMap::kGrey;
+  viz::ImageResult background = viz::depth_image(view, grey);
   if (!background.ok()) return fail(background.message);
   if (!viz::draw_overlay(background.image, view.intrinsics(), scene, {}, &why)) return fail(why);
   if (!viz::write_png(background.image, prefix + ".png", &why)) return fail(why);
   if (!viz::write_ply(ply, prefix + ".ply", &why)) return fail(why);
-  std::printf("%s.png %s.ply: %zu patches, %s\n", prefix.c_str(), prefix.c_str(), scene.patches.size(),
+  std::printf("%s.png %s_depth.png %s.ply: %zu patches, %s\n", prefix.c_str(), prefix.c_str(), prefix.c_str(),
+              scene.patches.size(),
               grasp.found() ? "grasp found" : grasp.message.c_str());
   return 0;
 }

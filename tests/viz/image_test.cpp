@@ -116,6 +116,11 @@ TEST(DepthImage, Failures) {
   o = {};
   o.ambient = -0.1f;
   EXPECT_EQ(depth_image(OrganizedView::of(strip()), o).status, ImageStatus::kInvalidOptions);
+  o = {};
+  o.shade_step_px = 0;
+  const ImageResult step = depth_image(OrganizedView::of(strip()), o);
+  EXPECT_EQ(step.status, ImageStatus::kInvalidOptions);
+  EXPECT_NE(step.message.find("shade_step_px = 0"), std::string::npos) << step.message;
 }
 
 TEST(ColourImage, CopiesColoursAndMarksInvalid) {

@@ -72,6 +72,9 @@ struct DepthImageOptions {
   double far_m = 0.0;             ///< fixed range, > near_m [m]
   bool shade = true;              ///< modulate by |normal . viewing ray| from the grid neighbours
   float ambient = 0.35f;          ///< shading floor in [0, 1]: brightness of a surface seen edge-on
+  /// Normals from points this many pixels apart, in [1, 16]: wider is
+  /// smoother on noisy depth (a Kinect's millimetres over 2 mm pixels).
+  int shade_step_px = 3;
   Rgb8 invalid_colour{20, 20, 24};
 
   bool validate(std::string* why = nullptr) const {
@@ -88,6 +91,8 @@ struct DepthImageOptions {
       return fail("near_m = " + std::to_string(near_m) + ", far_m = " + std::to_string(far_m) +
                   ", allowed both 0 (automatic) or 0 < near_m < far_m");
     if (!(ambient >= 0.0f && ambient <= 1.0f)) return fail("ambient = " + std::to_string(ambient) + ", allowed [0, 1]");
+    if (shade_step_px < 1 || shade_step_px > 16)
+      return fail("shade_step_px = " + std::to_string(shade_step_px) + ", allowed [1, 16]");
     return true;
   }
 };
@@ -139,14 +144,17 @@ inline bool robust_depth_range(const OrganizedView& view, double lo_q, double hi
   return true;
 }
 
-/// |n . ray| at pixel (u, v) from central (or one-sided) grid differences; 1 when undefined.
-inline float view_facing(const OrganizedView& view, int u, int v) {
+/// |n . ray| at pixel (u, v), the normal from grid differences `step`
+/// pixels apart (central, else one-sided, else 1 pixel apart); 1 when undefined.
+inline float view_facing(const OrganizedView& view, int u, int v, int step) {
   const auto valid = [&](int uu, int vv) { return view.contains(uu, vv) && has_depth(view, view.index(uu, vv)); };
   const auto diff = [&](int du, int dv) -> Vec3f {
-    const bool fwd = valid(u + du, v + dv), back = valid(u - du, v - dv);
-    if (fwd && back) return view.point(u + du, v + dv) - view.point(u - du, v - dv);
-    if (fwd) return view.point(u + du, v + dv) - view.point(u, v);
-    if (back) return view.point(u, v) - view.point(u - du, v - dv);
+    for (const int k : {step, 1}) {
+      const bool fwd = valid(u + k * du, v + k * dv), back = valid(u - k * du, v - k * dv);
+      if (fwd && back) return view.point(u + k * du, v + k * dv) - view.point(u - k * du, v - k * dv);
+      if (fwd) return view.point(u + k * du, v + k * dv) - view.point(u, v);
+      if (back) return view.point(u, v) - view.point(u - k * du, v - k * dv);
+    }
     return Vec3f::Zero();
   };
   const Vec3f n = diff(1, 0).cross(diff(0, 1));
@@ -184,7 +192,7 @@ inline ImageResult depth_image(const OrganizedView& view, const DepthImageOption
       if (!detail::has_depth(view, i)) continue;
       const float t = 1.0f - (view.raw(i)[2] - static_cast<float>(r.near_m)) * inv_span;  // near = 1
       Rgb8 c = colour_map(options.colour_map, t);
-      if (options.shade) c = mix(Rgb8{}, c, ambient + (1.0f - ambient) * detail::view_facing(view, u, v));
+      if (options.shade) c = mix(Rgb8{}, c, ambient + (1.0f - ambient) * detail::view_facing(view, u, v, options.shade_step_px));
       r.image.at(u, v) = c;
     }
   }

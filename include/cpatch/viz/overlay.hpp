@@ -51,12 +51,13 @@ struct OverlayScene {
 };
 
 struct OverlayOptions {
-  float fill_alpha = 0.45f;               ///< opacity of patch fills, [0, 1]
+  float fill_alpha = 0.4f;                ///< opacity of patch fills, [0, 1]
+  float selected_fill_alpha = 0.6f;       ///< opacity of the selected patch's fill, [0, 1]
   double outline_width_px = 1.5;          ///< patch outlines
   double selected_outline_width_px = 3.5;  ///< the selected patch's outline
   double circle_width_px = 2.0;
   Rgb8 circle_colour{255, 255, 255};
-  double grasp_axis_length_m = 0.06;      ///< [m]
+  double grasp_axis_length_m = 0.08;      ///< [m]
   double grasp_axis_width_px = 3.0;
   bool legend = true;                     ///< statuses present, with counts, top-left
   bool labels = true;                     ///< OverlayPatch::label beside each patch
@@ -68,6 +69,8 @@ struct OverlayOptions {
       return false;
     };
     if (!(fill_alpha >= 0.0f && fill_alpha <= 1.0f)) return fail("fill_alpha", fill_alpha, "[0, 1]");
+    if (!(selected_fill_alpha >= 0.0f && selected_fill_alpha <= 1.0f))
+      return fail("selected_fill_alpha", selected_fill_alpha, "[0, 1]");
     if (!(outline_width_px > 0.0 && outline_width_px <= 64.0)) return fail("outline_width_px", outline_width_px, "(0, 64]");
     if (!(selected_outline_width_px > 0.0 && selected_outline_width_px <= 64.0))
       return fail("selected_outline_width_px", selected_outline_width_px, "(0, 64]");
@@ -105,7 +108,7 @@ inline void draw_overlay_patch(Image& image, const PinholeIntrinsics& K, const O
   const bool selected = p.status == PatchStatus::kSelected;
   const Rgb8 colour = status_colour(p.status);
   const std::vector<Vec3d> boundary = patch_boundary(p.patch);
-  fill_polygon_3d(image, K, boundary, colour, o.fill_alpha);
+  fill_polygon_3d(image, K, boundary, colour, selected ? o.selected_fill_alpha : o.fill_alpha);
   const double width = selected ? o.selected_outline_width_px : o.outline_width_px;
   draw_polyline_3d(image, K, boundary, true, {Rgb8{0, 0, 0}, width + 1.5, 0.7f});
   draw_polyline_3d(image, K, boundary, true, {colour, width, 1.0f});
@@ -115,8 +118,7 @@ inline void draw_overlay_patch(Image& image, const PinholeIntrinsics& K, const O
   if (px.empty()) return;
   double right = px[0].x(), top = px[0].y(), bottom = px[0].y();
   for (const Vec2d& q : px) right = std::max(right, q.x()), top = std::min(top, q.y()), bottom = std::max(bottom, q.y());
-  TextStyle ts;
-  ts.colour = colour;
+  TextStyle ts;  // white on a dark halo: legible over any fill
   ts.scale = o.text_scale;
   draw_text(image, static_cast<int>(right) + 3, static_cast<int>(0.5 * (top + bottom)) - 3 * o.text_scale,
             std::to_string(p.label), ts);
@@ -133,7 +135,7 @@ inline void draw_status_legend(Image& image, const OverlayScene& scene, const Ov
     std::replace(label.begin(), label.end(), '_', ' ');
     entries.push_back({label + " " + std::to_string(count[static_cast<std::size_t>(k)]), status_colour(s)});
   }
-  if (!scene.circles.empty()) entries.push_back({"circle", o.circle_colour});
+  if (!scene.circles.empty()) entries.push_back({"detected circle", o.circle_colour});
   LegendOptions lo;
   lo.scale = o.text_scale;
   draw_legend(image, entries, lo);

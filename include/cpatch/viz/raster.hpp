@@ -12,7 +12,6 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
-#include <utility>
 #include <vector>
 
 #include "cpatch/core/types.hpp"
@@ -110,21 +109,35 @@ inline void draw_line(Image& image, const Vec2d& a, const Vec2d& b, const Stroke
 
 /// Segments drawn as one shape: each pixel is painted once, with the
 /// largest coverage any segment gives it, so the joints of a polyline do
-/// not darken and a translucent line is even.
+/// not darken and a translucent line is even. (A coverage buffer over the
+/// shape's bounding box in the image collects the maxima.)
 inline void draw_segments(Image& image, const std::vector<std::array<Vec2d, 2>>& segments, const Stroke& stroke) {
-  if (segments.empty() || image.empty()) return;
-  std::vector<std::pair<std::size_t, float>> hits;
-  const auto w = static_cast<std::size_t>(image.width());
+  if (segments.empty() || image.empty() || !(stroke.width_px > 0.0)) return;
+  const double reach = 0.5 * stroke.width_px + 1.0;
+  double lo_u = image.width(), lo_v = image.height(), hi_u = -1.0, hi_v = -1.0;
+  for (const auto& s : segments) {
+    for (const Vec2d& p : s) {
+      if (!p.allFinite()) continue;
+      lo_u = std::min(lo_u, p.x() - reach), hi_u = std::max(hi_u, p.x() + reach);
+      lo_v = std::min(lo_v, p.y() - reach), hi_v = std::max(hi_v, p.y() + reach);
+    }
+  }
+  const int u0 = std::max(0, static_cast<int>(std::floor(lo_u))), v0 = std::max(0, static_cast<int>(std::floor(lo_v)));
+  const int u1 = std::min(image.width() - 1, static_cast<int>(std::ceil(hi_u)));
+  const int v1 = std::min(image.height() - 1, static_cast<int>(std::ceil(hi_v)));
+  if (u1 < u0 || v1 < v0) return;
+  const auto bw = static_cast<std::size_t>(u1 - u0 + 1);
+  std::vector<float> cover(bw * static_cast<std::size_t>(v1 - v0 + 1), 0.0f);
   for (const auto& s : segments)
-    detail::rasterize_segment(image.width(), image.height(), s[0], s[1], 0.5 * stroke.width_px, [&](int u, int v, float cov) {
-      hits.emplace_back(static_cast<std::size_t>(v) * w + static_cast<std::size_t>(u), cov);
+    detail::rasterize_segment(image.width(), image.height(), s[0], s[1], 0.5 * stroke.width_px, [&](int u, int v, float c) {
+      if (u < u0 || u > u1 || v < v0 || v > v1) return;  // only where an endpoint was not finite
+      float& m = cover[static_cast<std::size_t>(v - v0) * bw + static_cast<std::size_t>(u - u0)];
+      m = std::max(m, c);
     });
-  std::sort(hits.begin(), hits.end(),
-            [](const auto& x, const auto& y) { return x.first < y.first || (x.first == y.first && x.second > y.second); });
-  for (std::size_t k = 0; k < hits.size(); ++k) {
-    if (k > 0 && hits[k].first == hits[k - 1].first) continue;  // the first of a run has the largest coverage
-    image.blend(static_cast<int>(hits[k].first % w), static_cast<int>(hits[k].first / w), stroke.colour,
-                stroke.alpha * hits[k].second);
+  for (int v = v0; v <= v1; ++v) {
+    const float* row = cover.data() + static_cast<std::size_t>(v - v0) * bw;
+    for (int u = u0; u <= u1; ++u)
+      if (row[u - u0] > 0.0f) image.blend(u, v, stroke.colour, stroke.alpha * row[u - u0]);
   }
 }
 
