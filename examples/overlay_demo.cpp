@@ -150,7 +150,9 @@ int main(int argc, char** argv) {
   viz::append_circle(ply, scene.circles[0]);
   scene.title = grasp.found() ? "grasp on patch " + std::to_string(grasp.candidate) : "no grasp: " + grasp.message;
 
-  const viz::ImageResult depth = viz::depth_image(view);  // viridis, near yellow
+  viz::DepthImageOptions colour;  // viridis (near yellow), by depth rank: the valve keeps its relief
+  colour.equalize = true;
+  const viz::ImageResult depth = viz::depth_image(view, colour);
   if (!depth.ok()) return fail(depth.message);
   if (!viz::write_png(depth.image, prefix + "_depth.png", &why)) return fail(why);
   viz::DepthImageOptions grey;

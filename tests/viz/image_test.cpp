@@ -74,13 +74,37 @@ TEST(DepthImage, NearIsBrightFarIsDarkInvalidIsDark) {
 }
 
 TEST(DepthImage, RobustRangeIgnoresOutliers) {
-  OrganizedCloud c(100, 1);
-  for (int u = 0; u < 100; ++u) c.at(u, 0) = Vec3f(0, 0, 1.0f + 0.01f * u);
-  c.at(99, 0).z() = 50.0f;  // a stray far return
+  OrganizedCloud c(1000, 1);
+  for (int u = 0; u < 1000; ++u) c.at(u, 0) = Vec3f(0, 0, 1.0f + 0.001f * u);
+  c.at(999, 0).z() = 50.0f;  // a stray far return
   const ImageResult r = depth_image(OrganizedView::of(c));
   ASSERT_TRUE(r.ok()) << r.message;
-  EXPECT_LT(r.far_m, 2.0);  // the 98th percentile, not the outlier
+  EXPECT_LT(r.far_m, 2.0);  // the 99.5th percentile, not the outlier
   EXPECT_GT(r.near_m, 1.0);
+}
+
+TEST(DepthImage, EqualizationSpreadsAClusterOverTheColours) {
+  // 90 points within 1 cm at 1 m, 10 spread over 2-3 m: linearly the cluster gets one colour.
+  OrganizedCloud c(100, 1);
+  for (int u = 0; u < 90; ++u) c.at(u, 0) = Vec3f(0, 0, 1.0f + 0.0001f * u);
+  for (int u = 90; u < 100; ++u) c.at(u, 0) = Vec3f(0, 0, 2.0f + 0.1f * (u - 90));
+  DepthImageOptions o;
+  o.colour_map = ColourMap::kGrey;
+  o.shade = false;
+  o.near_percentile = 0.0;
+  o.far_percentile = 1.0;
+  const ImageResult linear = depth_image(OrganizedView::of(c), o);
+  o.equalize = true;
+  const ImageResult equal = depth_image(OrganizedView::of(c), o);
+  ASSERT_TRUE(linear.ok() && equal.ok());
+  const int linear_spread = linear.image.at(0, 0).r - linear.image.at(89, 0).r;
+  const int equal_spread = equal.image.at(0, 0).r - equal.image.at(89, 0).r;
+  EXPECT_LE(linear_spread, 2);
+  // Ranks 0..89 of 100 span about 0.9 of the grey ramp's 180 levels (to within the 1024-bin resolution).
+  EXPECT_GT(equal_spread, 140);
+  for (int u = 1; u < 100; ++u) EXPECT_LE(equal.image.at(u, 0).r, equal.image.at(u - 1, 0).r) << u;  // monotone
+  EXPECT_EQ(equal.image.at(0, 0), colour_map(ColourMap::kGrey, 1.0f));
+  EXPECT_EQ(equal.image.at(99, 0).r, colour_map(ColourMap::kGrey, 0.0f).r);
 }
 
 TEST(DepthImage, FixedRangeAndShading) {
@@ -105,7 +129,7 @@ TEST(DepthImage, Failures) {
   EXPECT_EQ(none.status, ImageStatus::kNoValidPoints);
   EXPECT_NE(none.message.find("4x4"), std::string::npos);
   DepthImageOptions o;
-  o.far_percentile = 0.01;
+  o.far_percentile = 0.001;  // below near_percentile (0.005)
   const ImageResult bad = depth_image(OrganizedView::of(strip()), o);
   EXPECT_EQ(bad.status, ImageStatus::kInvalidOptions);
   EXPECT_NE(bad.message.find("far_percentile"), std::string::npos);

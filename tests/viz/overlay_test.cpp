@@ -45,8 +45,22 @@ TEST(DrawOverlay, PatchesCarryTheirStatusColours) {
   EXPECT_EQ(im.at(372, 224), status_colour(PatchStatus::kSelected));
   // The grasp frame's x axis (red) runs right from the selected patch centre, over its fill.
   EXPECT_EQ(im.at(395, 240).r, 230);
-  // The detected circle: white at 0.15 * 525 = 78.75 px above the centre.
-  EXPECT_EQ(im.at(320, 161), (Rgb8{255, 255, 255}));
+  // The detected circle, dashed over the patches: of its 96 samples, the three of every four that
+  // begin or end a dash are white; the fourth lies mid-gap, 5 px from either dash.
+  const Circle3d circle = scene().circles[0];
+  int on_dash = 0, in_gap = 0;
+  const std::vector<Vec3d> samples = circle_points(circle, 96);
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const Vec2d q = PinholeIntrinsics::kinect_vga().project(samples[k]);
+    const bool w = im.at(static_cast<int>(std::lround(q.x())), static_cast<int>(std::lround(q.y()))) == Rgb8{255, 255, 255};
+    (k % 4 == 3 ? in_gap : on_dash) += w ? 1 : 0;
+  }
+  // Rounding to the nearest pixel centre may put a sample up to 0.7 px off the 2 px line, where
+  // the antialiased coverage is below 1: allow a few of the 72.
+  EXPECT_GE(on_dash, 64);
+  EXPECT_EQ(in_gap, 0);
+  // Its centre dot.
+  EXPECT_EQ(im.at(320, 240), (Rgb8{255, 255, 255}));
   // Far from everything: untouched.
   EXPECT_EQ(im.at(600, 50), kGrey);
 }

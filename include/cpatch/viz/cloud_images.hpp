@@ -10,9 +10,10 @@
 ///   // depth.image: 640x480; depth.near_m, depth.far_m: the range the colours span
 /// \endcode
 ///
-/// The depth range is robust: by default it runs from the 2nd to the 98th
-/// percentile of the valid depths, so a few stray returns do not wash out
-/// the picture; depths outside it saturate. Pixels without a return are
+/// The depth range is robust: by default it runs from the 0.5th to the
+/// 99.5th percentile of the valid depths, so a few stray returns do not wash
+/// out the picture; depths outside it saturate. Within it the map is linear
+/// in depth, or (equalize) in depth rank. Pixels without a return are
 /// drawn in `invalid_colour` (dark). Optional shading by the grid normal
 /// (Lambertian, light at the sensor) makes shapes readable at a glance.
 
@@ -66,8 +67,12 @@ enum class ColourMap {
 
 struct DepthImageOptions {
   ColourMap colour_map = ColourMap::kViridis;
-  double near_percentile = 0.02;  ///< robust range: lower percentile of valid depths, [0, 1)
-  double far_percentile = 0.98;   ///< upper percentile, (near_percentile, 1]
+  double near_percentile = 0.005;  ///< robust range: lower percentile of valid depths, [0, 1)
+  double far_percentile = 0.995;   ///< upper percentile, (near_percentile, 1]
+  /// Colour by depth rank within the range (histogram equalisation over
+  /// 1024 bins) instead of linearly: each colour covers as many pixels, so
+  /// a small object in front of a deep background keeps its relief.
+  bool equalize = false;
   double near_m = 0.0;            ///< fixed range when both near_m and far_m are > 0 [m]
   double far_m = 0.0;             ///< fixed range, > near_m [m]
   bool shade = true;              ///< modulate by |normal . viewing ray| from the grid neighbours
@@ -144,6 +149,36 @@ inline bool robust_depth_range(const OrganizedView& view, double lo_q, double hi
   return true;
 }
 
+/// Depth [m] to the colour-map coordinate t in [0, 1], 1 the nearest.
+class DepthToUnit {
+ public:
+  static constexpr int kBins = 1024;
+  DepthToUnit(const OrganizedView& view, double near_m, double far_m, bool equalize)
+      : near_(static_cast<float>(near_m)), inv_span_(static_cast<float>(1.0 / (far_m - near_m))) {
+    if (!equalize) return;
+    std::vector<double> count(kBins, 0.0);
+    double n = 0.0;
+    for (std::size_t i = 0; i < view.size(); ++i)
+      if (has_depth(view, i)) count[static_cast<std::size_t>(bin(view.raw(i)[2]))] += 1.0, n += 1.0;
+    cdf_.assign(kBins + 1, 0.0f);
+    for (int b = 0; b < kBins; ++b)
+      cdf_[static_cast<std::size_t>(b) + 1] = cdf_[static_cast<std::size_t>(b)] + static_cast<float>(count[static_cast<std::size_t>(b)] / n);
+  }
+  float operator()(float z) const {
+    const float x = std::clamp((z - near_) * inv_span_, 0.0f, 1.0f);
+    if (cdf_.empty()) return 1.0f - x;
+    const float f = x * kBins;
+    const int b = std::min(kBins - 1, static_cast<int>(f));
+    const float lo = cdf_[static_cast<std::size_t>(b)], hi = cdf_[static_cast<std::size_t>(b) + 1];
+    return 1.0f - (lo + (f - static_cast<float>(b)) * (hi - lo));
+  }
+
+ private:
+  int bin(float z) const { return std::min(kBins - 1, static_cast<int>(std::clamp((z - near_) * inv_span_, 0.0f, 1.0f) * kBins)); }
+  float near_, inv_span_;
+  std::vector<float> cdf_;  ///< empty: linear
+};
+
 /// |n . ray| at pixel (u, v), the normal from grid differences `step`
 /// pixels apart (central, else one-sided, else 1 pixel apart); 1 when undefined.
 inline float view_facing(const OrganizedView& view, int u, int v, int step) {
@@ -184,14 +219,13 @@ inline ImageResult depth_image(const OrganizedView& view, const DepthImageOption
     return fail(ImageStatus::kNoValidPoints, "depth_image: no valid point in the " + size + " cloud");
   }
   r.image = Image(view.width(), view.height(), options.invalid_colour);
-  const float inv_span = static_cast<float>(1.0 / (r.far_m - r.near_m));
+  const detail::DepthToUnit to_unit(view, r.near_m, r.far_m, options.equalize);
   const float ambient = options.ambient;
   for (int v = 0; v < view.height(); ++v) {
     for (int u = 0; u < view.width(); ++u) {
       const std::size_t i = view.index(u, v);
       if (!detail::has_depth(view, i)) continue;
-      const float t = 1.0f - (view.raw(i)[2] - static_cast<float>(r.near_m)) * inv_span;  // near = 1
-      Rgb8 c = colour_map(options.colour_map, t);
+      Rgb8 c = colour_map(options.colour_map, to_unit(view.raw(i)[2]));
       if (options.shade) c = mix(Rgb8{}, c, ambient + (1.0f - ambient) * detail::view_facing(view, u, v, options.shade_step_px));
       r.image.at(u, v) = c;
     }

@@ -15,9 +15,10 @@
 ///   if (!viz::draw_overlay(image, intrinsics, scene, {}, &why)) ...
 /// \endcode
 ///
-/// Drawing order: circles, then patches from the far ones to the near ones
-/// (so a near patch is never hidden under a far one), the selected patch
-/// last and thicker, then the grasp frame, then the legend.
+/// Drawing order: patches from the far ones to the near ones (so a near
+/// patch is never hidden under a far one), the selected patch last and
+/// thicker; then the circles, dashed so the patches on them show through;
+/// then the grasp frame, then the legend.
 
 #include <algorithm>
 #include <array>
@@ -124,6 +125,22 @@ inline void draw_overlay_patch(Image& image, const PinholeIntrinsics& K, const O
             std::to_string(p.label), ts);
 }
 
+/// Dashed, over the patches (which usually sit on it), with a dot at the centre.
+inline void draw_detected_circle(Image& image, const PinholeIntrinsics& K, const Circle3d& c, const OverlayOptions& o) {
+  const std::vector<Vec3d> pts = circle_points(c, 96);
+  std::vector<Vec3d> dash(3);
+  for (std::size_t k = 0; k < pts.size(); k += 4) {  // 24 dashes, each half of its 4-sample period
+    for (std::size_t j = 0; j < 3; ++j) dash[j] = pts[(k + j) % pts.size()];
+    draw_polyline_3d(image, K, dash, false, {Rgb8{0, 0, 0}, o.circle_width_px + 2.0, 0.6f});
+    draw_polyline_3d(image, K, dash, false, {o.circle_colour, o.circle_width_px, 1.0f});
+  }
+  Vec2d pc, unused;
+  if (c.centre.z() >= kNearPlane_m && project_segment(K, c.centre, c.centre, &pc, &unused)) {
+    fill_disc(image, pc, 3.5, Rgb8{0, 0, 0}, 0.6f);
+    fill_disc(image, pc, 2.5, o.circle_colour);
+  }
+}
+
 inline void draw_status_legend(Image& image, const OverlayScene& scene, const OverlayOptions& o) {
   std::array<int, kPatchStatusCount> count{};
   for (const OverlayPatch& p : scene.patches) ++count[static_cast<std::size_t>(p.status)];
@@ -153,13 +170,6 @@ inline bool draw_overlay(Image& image, const PinholeIntrinsics& K, const Overlay
     if (why) *why = reason;
     return false;
   }
-  for (const Circle3d& c : scene.circles) {
-    draw_circle_3d(image, K, c, {Rgb8{0, 0, 0}, options.circle_width_px + 2.0, 0.6f});
-    draw_circle_3d(image, K, c, {options.circle_colour, options.circle_width_px, 1.0f});
-    Vec2d pc, unused;
-    if (project_segment(K, c.centre, c.centre, &pc, &unused) && c.centre.z() >= kNearPlane_m)
-      fill_disc(image, pc, 2.5, options.circle_colour);
-  }
   // Far to near, the selected patches last: the order in which they may hide each other.
   std::vector<std::size_t> order(scene.patches.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
@@ -171,6 +181,7 @@ inline bool draw_overlay(Image& image, const PinholeIntrinsics& K, const Overlay
     return pa.patch.center().z() > pb.patch.center().z();
   });
   for (const std::size_t k : order) detail::draw_overlay_patch(image, K, scene.patches[k], options);
+  for (const Circle3d& c : scene.circles) detail::draw_detected_circle(image, K, c, options);
   if (scene.T_sensor_grasp) {
     FrameStyle fs;
     fs.axis_length_m = options.grasp_axis_length_m;
