@@ -104,13 +104,21 @@ void BM_WritePng(benchmark::State& state) {
   viz::Image im = viz::depth_image(fixture().view()).image;
   viz::draw_overlay(im, PinholeIntrinsics::kinect_vga(), fixture().scene);
   const std::string path = "/tmp/cpatch_viz_bench_" + std::to_string(::getpid()) + ".png";
+  viz::PngOptions o;
+  o.compression_level = static_cast<int>(state.range(0));
   for (auto _ : state) {
     std::string why;
-    if (!viz::write_png(im, path, &why)) state.SkipWithError(why.c_str());
+    if (!viz::write_png(im, path, o, &why)) state.SkipWithError(why.c_str());
+  }
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (f) {
+    std::fseek(f, 0, SEEK_END);
+    state.counters["kB"] = static_cast<double>(std::ftell(f)) / 1000.0;
+    std::fclose(f);
   }
   std::remove(path.c_str());
 }
-BENCHMARK(BM_WritePng)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_WritePng)->Arg(1)->Arg(6)->ArgName("level")->Unit(benchmark::kMillisecond);
 
 void BM_WritePly(benchmark::State& state) {
   const Fixture& f = fixture();

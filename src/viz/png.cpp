@@ -29,7 +29,7 @@ void on_error(png_structp png, png_const_charp msg) {
 void on_warning(png_structp, png_const_charp) {}  // the library never prints
 
 /// Writes the PNG stream to `file`; false with sink->message set on a libpng error.
-bool write_rows(const Image& image, std::FILE* file, PngErrorSink* sink) {
+bool write_rows(const Image& image, int level, std::FILE* file, PngErrorSink* sink) {
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, sink, on_error, on_warning);
   if (!png) {
     std::snprintf(sink->message, sizeof(sink->message), "cannot create the libpng write structure");
@@ -48,7 +48,7 @@ bool write_rows(const Image& image, std::FILE* file, PngErrorSink* sink) {
   png_init_io(png, file);
   png_set_IHDR(png, info, static_cast<png_uint_32>(image.width()), static_cast<png_uint_32>(image.height()), 8,
                PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_set_compression_level(png, 6);
+  png_set_compression_level(png, level);
   png_write_info(png, info);
   const auto* data = image.data();
   const std::size_t stride = 3 * static_cast<std::size_t>(image.width());
@@ -65,13 +65,15 @@ bool fail(std::string* error, const std::string& message) {
 
 }  // namespace
 
-bool write_png(const Image& image, const std::string& path, std::string* error) {
+bool write_png(const Image& image, const std::string& path, const PngOptions& options, std::string* error) {
+  std::string why;
+  if (!options.validate(&why)) return fail(error, "write_png: " + path + ": " + why);
   if (image.empty()) return fail(error, "write_png: " + path + ": the image is empty (" + std::to_string(image.width()) +
                                             "x" + std::to_string(image.height()) + ")");
   std::FILE* file = std::fopen(path.c_str(), "wb");
   if (!file) return fail(error, "write_png: cannot open " + path + " for writing: " + std::strerror(errno));
   PngErrorSink sink;
-  const bool written = write_rows(image, file, &sink);
+  const bool written = write_rows(image, options.compression_level, file, &sink);
   const bool flushed = std::fflush(file) == 0;
   const int flush_errno = errno;
   const bool closed = std::fclose(file) == 0;

@@ -82,6 +82,27 @@ TEST(WritePng, FullDeviceIsAnError) {
   EXPECT_NE(error.find("/dev/full"), std::string::npos) << error;
 }
 
+TEST(WritePng, CompressionLevels) {
+  Image im(64, 48, Rgb8{200, 10, 10});
+  const std::string path = temp_path("levels.png");
+  std::string error;
+  PngOptions o;
+  o.compression_level = 10;
+  EXPECT_FALSE(write_png(im, path, o, &error));
+  EXPECT_NE(error.find("compression_level = 10"), std::string::npos) << error;
+  EXPECT_FALSE(std::ifstream(path).good());
+  for (const int level : {0, 1, 9}) {
+    o.compression_level = level;
+    ASSERT_TRUE(write_png(im, path, o, &error)) << error;
+    int w = 0, h = 0;
+    std::vector<unsigned char> rgb;
+    ASSERT_TRUE(read_with_libpng(path, &w, &h, &rgb));
+    EXPECT_EQ(rgb[3 * 100], 200);
+    EXPECT_EQ(rgb[3 * 100 + 1], 10);
+  }
+  std::remove(path.c_str());
+}
+
 TEST(WritePng, EmptyImageIsAnError) {
   std::string error;
   const std::string path = temp_path("empty.png");

@@ -117,12 +117,20 @@ inline void draw_overlay_patch(Image& image, const PinholeIntrinsics& K, const O
   // Label just right of the boundary's rightmost projected point.
   const std::vector<Vec2d> px = project_polygon(K, boundary);
   if (px.empty()) return;
-  double right = px[0].x(), top = px[0].y(), bottom = px[0].y();
-  for (const Vec2d& q : px) right = std::max(right, q.x()), top = std::min(top, q.y()), bottom = std::max(bottom, q.y());
+  double left = px[0].x(), right = px[0].x(), top = px[0].y(), bottom = px[0].y();
+  for (const Vec2d& q : px) {
+    left = std::min(left, q.x()), right = std::max(right, q.x());
+    top = std::min(top, q.y()), bottom = std::max(bottom, q.y());
+  }
+  const double mid = 0.5 * (top + bottom);
+  if (!(right > -64.0 && left < image.width() + 64.0 && mid > -64.0 && mid < image.height() + 64.0)) return;
+  const std::string text = std::to_string(p.label);
+  const int w = text_width(text, o.text_scale);
+  // Right of the patch, or left of it when that would leave the image.
+  const int u = right + 3 + w < image.width() ? static_cast<int>(right) + 3 : static_cast<int>(left) - 3 - w;
   TextStyle ts;  // white on a dark halo: legible over any fill
   ts.scale = o.text_scale;
-  draw_text(image, static_cast<int>(right) + 3, static_cast<int>(0.5 * (top + bottom)) - 3 * o.text_scale,
-            std::to_string(p.label), ts);
+  draw_text(image, u, static_cast<int>(mid) - 3 * o.text_scale, text, ts);
 }
 
 /// Dashed, over the patches (which usually sit on it), with a dot at the centre.
