@@ -109,6 +109,23 @@ TEST(DrawOverlay, RejectsBadInputAndLeavesTheImage) {
   EXPECT_TRUE(draw_overlay(empty, PinholeIntrinsics::kinect_vga(), scene(), {}, &why));
 }
 
+TEST(DrawOverlay, LabelsStayInsideTheImage) {
+  const Rgb8 kBlack{0, 0, 0};
+  // A patch whose right edge is 4 px from the image's: its label goes to its left.
+  // Centre u = 319.5 + 525 * 0.57 = 618.75, radius 15.75 px: spans [603, 634.5].
+  OverlayScene s;
+  s.patches.push_back({facing_patch(Vec3d(0.57, 0, 1), 0.03), PatchStatus::kAccepted, 9});
+  OverlayOptions o;
+  o.legend = false;
+  o.fill_alpha = 0.0f;
+  Image im(640, 480, kBlack);
+  ASSERT_TRUE(draw_overlay(im, PinholeIntrinsics::kinect_vga(), s, o));
+  int white_left = 0;
+  for (int v = 230; v < 250; ++v)
+    for (int u = 590; u < 602; ++u) white_left += im.at(u, v) == Rgb8{255, 255, 255};
+  EXPECT_GT(white_left, 5);  // the glyph '9' has 13 pixels
+}
+
 TEST(DrawOverlay, PatchesBehindTheCameraAreClipped) {
   Image im(640, 480, kGrey);
   OverlayScene s;
