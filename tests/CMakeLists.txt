@@ -15,9 +15,19 @@ function(cpatch_add_gtest name)
   else()
     cpatch_configure_target(${name})
   endif()
-  # A list inside PROPERTIES must keep its semicolons escaped.
-  string(REPLACE ";" "\\;" labels "unit;${ARG_LABELS}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+  # Labels: unit, the module folder's name and any given. gtest_discover_tests
+  # flattens a list passed through PROPERTIES, so the labels are set by a
+  # script ctest includes after the discovered tests (it lists them in
+  # <name>_TESTS).
+  get_filename_component(module "${CMAKE_CURRENT_SOURCE_DIR}" NAME)
+  set(labels unit ${module} ${ARG_LABELS})
+  list(REMOVE_DUPLICATES labels)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  set(label_script "${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake")
+  file(WRITE "${label_script}" "foreach(test IN LISTS ${name}_TESTS)\n"
+                               "  set_tests_properties(\"\${test}\" PROPERTIES LABELS \"${labels}\")\n"
+                               "endforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${label_script}")
 endfunction()
 
 # One folder per module; each owns its CMakeLists.txt.
