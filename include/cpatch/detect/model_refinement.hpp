@@ -29,10 +29,9 @@
 #include "cpatch/core/span.hpp"
 #include "cpatch/core/types.hpp"
 #include "cpatch/detect/shapes.hpp"
+#include "cpatch/fit/fit_options.hpp"  // RobustLoss, shared with the patch fit
 
 namespace cpatch {
-
-enum class RobustLoss { kHuber, kCauchy };
 
 struct RefinementOptions {
   int max_iterations = 20;            ///< LM iterations (>= 1)
@@ -81,10 +80,12 @@ inline void tangent_basis(const Vec3d& n, Vec3d* t1, Vec3d* t2) {
 
 /// IRLS weight and cost of a standardised residual u under the loss with scale k.
 inline double loss_weight(RobustLoss loss, double u, double k) {
+  if (loss == RobustLoss::kNone) return 1.0;
   if (loss == RobustLoss::kCauchy) return 1.0 / (1.0 + (u / k) * (u / k));
   return std::abs(u) <= k ? 1.0 : k / std::abs(u);
 }
 inline double loss_cost(RobustLoss loss, double u, double k) {
+  if (loss == RobustLoss::kNone) return 0.5 * u * u;
   if (loss == RobustLoss::kCauchy) return 0.5 * k * k * std::log1p((u / k) * (u / k));
   const double a = std::abs(u);
   return a <= k ? 0.5 * u * u : k * (a - 0.5 * k);
