@@ -12,6 +12,9 @@ foreach(optional cpatch::robot cpatch::detect_pcl)
     target_link_libraries(cpatch_tool PRIVATE ${optional})
   endif()
 endforeach()
+if(TARGET cpatch::robot)
+  target_compile_definitions(cpatch_tool PRIVATE CPATCH_TOOL_HAS_URDF=1)  # --robot FILE.urdf
+endif()
 # The tool itself includes no PCL header (cpatch::pcl hides them), so it may use
 # the native flags when asked.
 cpatch_configure_target(cpatch_tool)
