@@ -1,6 +1,6 @@
 # Compiled components. Each lives in its own folder and target so that the
 # header-only core never drags PCL, Ceres or urdfdom into a consumer's build.
-foreach(component pcl ceres robot detect_pcl)
+foreach(component pcl ceres robot detect_pcl task)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${component}/CMakeLists.txt")
     add_subdirectory(${component})
   endif()

@@ -24,21 +24,20 @@
 /// The stages are the refine module's; the task only chains them, picks the
 /// seeds, sets the patch radius and turn angle into the stage options and
 /// times every step. Thread safety: one ValveTask per calling thread.
+///
+/// ValveTask::run is compiled once in cpatch::task (src/task/), so that a
+/// program using the task does not instantiate the whole pipeline itself.
 
-#include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "cpatch/cloud/intrinsics_estimation.hpp"
 #include "cpatch/cloud/neighbourhood.hpp"
 #include "cpatch/cloud/organized_cloud.hpp"
-#include "cpatch/cloud/organized_view.hpp"
-#include "cpatch/cloud/seeds.hpp"
 #include "cpatch/detect/cluster_models.hpp"
 #include "cpatch/refine/batch_localization.hpp"
 #include "cpatch/refine/grasp_affordance.hpp"
@@ -150,53 +149,14 @@ struct ValveTaskResult {
   bool ok() const { return status == ValveTaskStatus::kOk; }
 };
 
-namespace detail {
-
-/// Grid indices of n seeds on a ring's inliers, one per angular sector of
-/// the detected circle (inliers nearest each sector's middle), in angular order.
-inline void sector_seeds(const OrganizedView& view, const ValveDetection& v, int n, std::vector<std::uint32_t>* out) {
-  out->clear();
-  if (n <= 0) return;
-  const Vec3d a = v.ring.normal, u = a.unitOrthogonal(), w = a.cross(u);
-  const double sector = 2.0 * kPi<double> / n;
-  std::vector<double> best(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
-  std::vector<std::uint32_t> pick(static_cast<std::size_t>(n), std::numeric_limits<std::uint32_t>::max());
-  for (const std::uint32_t i : v.inliers) {
-    if (i >= view.size() || !view.is_valid(i)) continue;
-    const Vec3d d = view.point(i).cast<double>() - v.ring.centre;
-    const double angle = std::atan2(d.dot(w), d.dot(u)) + kPi<double>;  // [0, 2 pi]
-    const int k = std::min(n - 1, static_cast<int>(angle / sector));
-    const double off = std::abs(angle - (k + 0.5) * sector);
-    if (off < best[static_cast<std::size_t>(k)]) {
-      best[static_cast<std::size_t>(k)] = off;
-      pick[static_cast<std::size_t>(k)] = i;
-    }
-  }
-  for (const std::uint32_t i : pick) {
-    if (i != std::numeric_limits<std::uint32_t>::max()) out->push_back(i);
-  }
-}
-
-/// The baseline's hand pose at angle `t` on the detected circle: palm on the
-/// centre circle, z along the detected normal, y toward the detected centre.
-inline Patch<double> baseline_pose(const Circle3d& ring, double t, double hand_half_size) {
-  const Vec3d z = ring.normal, u = z.unitOrthogonal(), w = z.cross(u);
-  const Vec3d radial = std::cos(t) * u + std::sin(t) * w;
-  const Vec3d y = -radial;
-  Mat3d R;
-  R << y.cross(z), y, z;
-  return Patch<double>(Surface<double>::plane(), Bound<double>::circle(hand_half_size),
-                       {R, ring.centre + ring.radius * radial});
-}
-
-}  // namespace detail
-
 class ValveTask {
  public:
   /// `robot`: the arm whose tool frame is the hand, with T_sensor_base set.
-  ValveTask(KinematicChain robot, ValveTaskOptions options)
-      : robot_(std::move(robot)), options_(std::move(options)) {}
-  explicit ValveTask(KinematicChain robot) : ValveTask(std::move(robot), ValveTaskOptions()) {}
+  ValveTask(KinematicChain robot, ValveTaskOptions options);
+  explicit ValveTask(KinematicChain robot);
+  ~ValveTask();
+  ValveTask(ValveTask&&) noexcept;
+  ValveTask& operator=(ValveTask&&) noexcept;
 
   const ValveTaskOptions& options() const { return options_; }
   ValveTaskOptions& options() { return options_; }
@@ -205,226 +165,17 @@ class ValveTask {
   void set_T_sensor_base(const RigidTransformd& T_sensor_base) { robot_.set_T_sensor_base(T_sensor_base); }
 
   /// With the cloud's own intrinsics, or estimated from the grid when it has none.
-  void run(const OrganizedCloud& cloud, ValveTaskResult* out) {
-    run_impl(cloud, cloud.intrinsics ? &*cloud.intrinsics : nullptr, out);
-  }
-  void run(const OrganizedCloud& cloud, const PinholeIntrinsics& intrinsics, ValveTaskResult* out) {
-    run_impl(cloud, &intrinsics, out);
-  }
-  ValveTaskResult run(const OrganizedCloud& cloud) {
-    ValveTaskResult r;
-    run(cloud, &r);
-    return r;
-  }
+  void run(const OrganizedCloud& cloud, ValveTaskResult* out);
+  void run(const OrganizedCloud& cloud, const PinholeIntrinsics& intrinsics, ValveTaskResult* out);
+  ValveTaskResult run(const OrganizedCloud& cloud);
 
  private:
-  using Clock = std::chrono::steady_clock;
-
-  static void fail(ValveTaskResult* out, ValveTaskStatus s, std::string m) {
-    out->status = s;
-    out->message = std::move(m);
-    out->valves.clear();
-  }
-
-  bool check_input(const OrganizedCloud& cloud, const PinholeIntrinsics* K, ValveTaskResult* out) {
-    std::string why;
-    if (!options_.validate(&why)) return fail(out, ValveTaskStatus::kInvalidOptions, why), false;
-    if (!cloud.validate(&why)) return fail(out, ValveTaskStatus::kNotOrganized, why), false;
-    if (cloud.width < 2 || cloud.height < 2)
-      return fail(out, ValveTaskStatus::kNotOrganized,
-                  "the valve task needs an organized cloud, got " + std::to_string(cloud.width) + "x" +
-                      std::to_string(cloud.height)),
-             false;
-    if (cloud.finite_count() == 0) return fail(out, ValveTaskStatus::kNoValidPoints, "the cloud has no valid points"), false;
-    if (K && !(K->width == cloud.width && K->height == cloud.height))
-      return fail(out, ValveTaskStatus::kInvalidOptions,
-                  "intrinsics are for " + std::to_string(K->width) + "x" + std::to_string(K->height) +
-                      " images, the cloud is " + std::to_string(cloud.width) + "x" + std::to_string(cloud.height)),
-             false;
-    return true;
-  }
-
-  /// The view with intrinsics (given, or estimated); false after fail().
-  bool make_view(const OrganizedCloud& cloud, const PinholeIntrinsics* K, OrganizedView* view, ValveTaskResult* out) {
-    *view = OrganizedView::of(cloud);
-    if (K) {
-      *view = view->with_intrinsics(*K);
-      return true;
-    }
-    const IntrinsicsEstimate e = estimate_intrinsics(*view);
-    if (!e.ok()) return fail(out, ValveTaskStatus::kNoIntrinsics, "cannot estimate intrinsics: " + e.message), false;
-    *view = view->with_intrinsics(e.intrinsics);
-    return true;
-  }
-
-  void run_impl(const OrganizedCloud& cloud, const PinholeIntrinsics* K, ValveTaskResult* out) {
-    const Clock::time_point start = Clock::now();
-    out->status = ValveTaskStatus::kOk;
-    out->message.clear();
-    out->valves.clear();
-    out->timings.clear();
-    if (!check_input(cloud, K, out)) return;
-    OrganizedView view;
-    if (!make_view(cloud, K, &view, out)) return;
-    ScopedTimer detect_timer(&out->timings, "detection");
-    detect_cluster_models(view, options_.detection, &detect_ws_, &detection_);
-    detect_timer.stop();
-    if (!detection_.ok()) {
-      const ValveTaskStatus s = detection_.status == DetectStatus::kNoValidPoints ? ValveTaskStatus::kNoValidPoints
-                                                                                 : ValveTaskStatus::kDetectionFailed;
-      return fail(out, s, "valve detection: " + detection_.message);
-    }
-    std::vector<std::size_t> order(detection_.valves.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      return detection_.valves[a].inliers.size() > detection_.valves[b].inliers.size();
-    });
-    if (order.size() > static_cast<std::size_t>(options_.max_valves)) order.resize(options_.max_valves);
-    for (const std::size_t i : order) {
-      ValveTaskValve& v = out->valves.emplace_back();
-      v.detection = detection_.valves[i];
-      const bool ok = options_.baseline ? run_baseline(v, out) : run_patches(view, cloud, v, out);
-      if (!ok) return;
-    }
-    out->timings.add("total", std::chrono::duration<double, std::milli>(Clock::now() - start).count());
-  }
-
-  int seed_count(const ValveDetection& d) const {
-    if (options_.seeds_per_ring > 0) return options_.seeds_per_ring;
-    return static_cast<int>(valve_seed_count(d.ring.radius, options_.hand_half_size_m, options_.seed_oversampling));
-  }
-
-  /// Stage III for one valve, then Stage IV; false after fail().
-  bool run_patches(const OrganizedView& view, const OrganizedCloud& cloud, ValveTaskValve& v, ValveTaskResult* out) {
-    ScopedTimer seeds_timer(&out->timings, "seeds");
-    const int n = seed_count(v.detection);
-    if (options_.seed_placement == SeedPlacement::kSectors) {
-      detail::sector_seeds(view, v.detection, n, &seeds_);
-    } else {
-      seeds_ = uniform_seeds(view, Span<const std::uint32_t>(v.detection.inliers), static_cast<std::size_t>(n),
-                             options_.seed);
-    }
-    seeds_timer.stop();
-    ScopedTimer nb_timer(&out->timings, "neighbourhoods");
-    const float r = static_cast<float>(options_.hand_half_size_m);
-    neighbourhoods_.clear();
-    for (const std::uint32_t s : seeds_) {
-      radius_neighbourhood(view, s, r, &nb_);  // seeds are valid points: kOk, or an empty list
-      neighbourhoods_.add(nb_.indices());
-    }
-    nb_timer.stop();
-    ScopedTimer fit_timer(&out->timings, "localization");
-    BatchLocalizationOptions lo = options_.localization;
-    lo.validation.neighbourhood_radius = options_.hand_half_size_m;
-    localizer_.localize(Span<const Vec3f>(cloud.points), options_.sensor, neighbourhoods_, lo,
-                        &localization_);
-    fit_timer.stop();
-    if (!localization_.ok()) return fail(out, ValveTaskStatus::kLocalizationFailed, localization_.message), false;
-    make_candidates(localization_, &set_);
-    refine(v, out);
-    v.patches.resize(set_.candidates.size());
-    for (std::size_t k = 0; k < set_.candidates.size(); ++k) {
-      const Candidate<double>& c = set_.candidates[k];
-      ValveTaskPatch& p = v.patches[k];
-      p.seed_index = static_cast<int>(seeds_[k]);
-      p.fitted = c.fit.ok();
-      p.patch = p.fitted ? c.patch
-                         : Patch<double>(Surface<double>::plane(), Bound<double>::circle(options_.hand_half_size_m),
-                                         {Mat3d::Identity(), view.point(seeds_[k]).cast<double>()});
-      if (p.fitted) {
-        p.residual = double(c.validation.residual);
-        p.coverage = double(c.validation.coverage);
-      }
-    }
-    if (v.grasp.found() && v.grasp.object.radius) v.refined_radius = double(*v.grasp.object.radius);
-    return true;
-  }
-
-  /// The baseline: hand poses on the detected circle, reachability and
-  /// minimum torque only. Always succeeds.
-  bool run_baseline(ValveTaskValve& v, ValveTaskResult* out) {
-    ScopedTimer timer(&out->timings, "baseline_poses");
-    const int n = std::max(1, seed_count(v.detection));
-    set_.candidates.assign(static_cast<std::size_t>(n), Candidate<double>{});
-    set_.reports.clear();
-    set_.updated_object.reset();
-    for (int k = 0; k < n; ++k) {
-      Candidate<double>& c = set_.candidates[static_cast<std::size_t>(k)];
-      c.seed = k;
-      c.patch = detail::baseline_pose(v.detection.ring, 2.0 * kPi<double> * k / n, options_.hand_half_size_m);
-      c.T_sensor_hand = c.patch.pose();
-      c.fit.status = FitStatus::kConverged;
-    }
-    timer.stop();
-    Pipeline<ReachabilityStage, MinTorqueStage> pipeline;
-    pipeline.stage<ReachabilityStage>() = options_.pipeline.stage<ReachabilityStage>();
-    pipeline.stage<ReachabilityStage>().options.turn_deg = options_.turn_deg;
-    pipeline.stage<MinTorqueStage>() = options_.pipeline.stage<MinTorqueStage>();
-    run_timed(pipeline, context_for(v.detection), v, out);
-    v.patches.resize(set_.candidates.size());
-    for (std::size_t k = 0; k < set_.candidates.size(); ++k) {
-      v.patches[k].patch = set_.candidates[k].patch;
-      v.patches[k].fitted = true;
-    }
-    fill_status(v);
-    return true;
-  }
-
-  RefineContext<double> context_for(const ValveDetection& d) const {
-    RefineContext<double> ctx;
-    ctx.object = ObjectModel<double>::circle(d.ring.centre, d.ring.normal, d.ring.radius);
-    ctx.robot = &robot_;
-    return ctx;
-  }
-
-  void refine(ValveTaskValve& v, ValveTaskResult* out) {
-    ValveGraspPipeline pipeline = options_.pipeline;
-    pipeline.stage<CurvatureStage>().options.hand_half_size_m = options_.hand_half_size_m;
-    pipeline.stage<ReachabilityStage>().options.turn_deg = options_.turn_deg;
-    run_timed(pipeline, context_for(v.detection), v, out);
-    fill_status(v);
-  }
-
-  /// Pipeline::run with each stage timed (the same checks and loop step).
-  template <typename PipelineT>
-  void run_timed(const PipelineT& pipeline, const RefineContext<double>& ctx, ValveTaskValve& v, ValveTaskResult* out) {
-    const PipelineRun run = detail::check_pipeline(ctx, [&](auto&& f) { pipeline.for_each(f); });
-    if (!run.ok()) {
-      v.grasp.status = run.status == PipelineStatus::kInvalidOptions ? GraspStatus::kInvalidOptions
-                                                                     : GraspStatus::kInvalidContext;
-      v.grasp.message = run.message;
-      v.grasp.object = ctx.object;
-      return;
-    }
-    set_.reports.clear();
-    int index = 0;
-    pipeline.for_each([&](const auto& stage) {
-      ScopedTimer t(&out->timings, stage.name());
-      detail::run_stage(stage, index++, set_, ctx);
-    });
-    v.grasp = select_grasp(set_, ctx);
-    v.reports = set_.reports;
-  }
-
-  void fill_status(ValveTaskValve& v) const {
-    v.patches.resize(set_.candidates.size());
-    for (std::size_t k = 0; k < set_.candidates.size(); ++k) {
-      const Candidate<double>& c = set_.candidates[k];
-      v.patches[k].reason = c.reason;
-      v.patches[k].status = patch_status(c.reason, v.grasp.found() && v.grasp.candidate == static_cast<int>(k));
-    }
-  }
+  struct Buffers;  // workspaces kept between frames (src/task/valve_task.cpp)
+  void run_impl(const OrganizedCloud& cloud, const PinholeIntrinsics* K, ValveTaskResult* out);
 
   KinematicChain robot_;
   ValveTaskOptions options_;
-  ClusterModelsWorkspace detect_ws_;
-  ClusterModelsResult detection_;
-  std::vector<std::uint32_t> seeds_;
-  Neighbourhood nb_;
-  NeighbourhoodList neighbourhoods_;
-  BatchLocalizer<double, float> localizer_;
-  BatchLocalizationResult<double> localization_;
-  CandidateSet<double> set_;
+  std::unique_ptr<Buffers> buffers_;
 };
 
 }  // namespace cpatch
