@@ -6,7 +6,7 @@ file(GLOB tool_sources CONFIGURE_DEPENDS
 add_executable(cpatch_tool main.cpp ${tool_sources})
 set_target_properties(cpatch_tool PROPERTIES OUTPUT_NAME cpatch RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")
 target_include_directories(cpatch_tool PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
-target_link_libraries(cpatch_tool PRIVATE cpatch::core cpatch::pcl cpatch::task nlohmann_json::nlohmann_json)
+target_link_libraries(cpatch_tool PRIVATE cpatch::core cpatch::pcl cpatch::task cpatch::viz nlohmann_json::nlohmann_json)
 foreach(optional cpatch::robot cpatch::detect_pcl)
   if(TARGET ${optional})
     target_link_libraries(cpatch_tool PRIVATE ${optional})

@@ -9,6 +9,12 @@
 
 #include "cli_args.hpp"
 #include "cpatch/task/robot_choice.hpp"
+#include "cpatch/viz/cloud_images.hpp"
+#include "cpatch/viz/overlay.hpp"
+#include "cpatch/viz/ply.hpp"
+#include "cpatch/viz/png.hpp"
+#include "cpatch/viz/raster.hpp"
+#include "cpatch/viz/text.hpp"
 #if defined(CPATCH_TOOL_HAS_URDF)
 #include "cpatch/robot/urdf_loader.hpp"
 #endif
@@ -145,6 +151,97 @@ KinematicChain robot_from_args(const std::string& robot, const std::optional<std
 #else
   throw std::runtime_error("this cpatch was built without URDF support (cpatch::robot)");
 #endif
+}
+
+namespace {
+viz::PatchStatus viz_status(PatchStatus s) {
+  viz::PatchStatus v = viz::PatchStatus::kRejectedFit;
+  viz::parse_patch_status(to_string(s), &v);  // the same six names
+  return v;
+}
+}  // namespace
+
+bool write_valve_overlay_png(const OrganizedCloud& cloud, const ValveTaskResult& result, const std::string& path,
+                             std::string* why) {
+  const PinholeIntrinsics K = cloud.intrinsics.value_or(PinholeIntrinsics::kinect_vga());
+  const OrganizedView view = OrganizedView::of(cloud).with_intrinsics(K);
+  viz::DepthImageOptions grey;
+  grey.colour_map = viz::ColourMap::kGrey;
+  viz::ImageResult image = viz::depth_image(view, grey);
+  if (!image.ok()) return *why = "overlay: " + image.message, false;
+  viz::OverlayScene scene;
+  std::vector<RigidTransformd> grasps;
+  int found = 0;
+  for (const ValveTaskValve& v : result.valves) {
+    scene.circles.push_back(v.detection.ring);
+    for (std::size_t k = 0; k < v.patches.size(); ++k) {
+      if (v.patches[k].fitted) scene.patches.push_back({v.patches[k].patch, viz_status(v.patches[k].status), static_cast<int>(k)});
+    }
+    if (v.grasp.found()) grasps.push_back(v.grasp.T_sensor_hand), ++found;
+  }
+  if (!grasps.empty()) scene.T_sensor_grasp = grasps.front();
+  scene.title = std::to_string(result.valves.size()) + " valves, " + std::to_string(found) + " grasps, " +
+                std::to_string(static_cast<int>(std::lround(result.timings.get("total")))) + " ms";
+  if (!viz::draw_overlay(image.image, K, scene, {}, why)) return false;
+  for (std::size_t g = 1; g < grasps.size(); ++g) {  // the other valves' grasps, frames only
+    viz::OverlayScene extra;
+    extra.T_sensor_grasp = grasps[g];
+    viz::OverlayOptions o;
+    o.legend = false;
+    if (!viz::draw_overlay(image.image, K, extra, o, why)) return false;
+  }
+  return viz::write_png(image.image, path, why);
+}
+
+bool write_valve_scene_ply(const OrganizedCloud& cloud, const ValveTaskResult& result, const std::string& path,
+                           std::string* why) {
+  viz::PlyScene ply;
+  viz::append_cloud(ply, cloud);
+  for (const ValveTaskValve& v : result.valves) {
+    viz::append_circle(ply, v.detection.ring);
+    for (const ValveTaskPatch& p : v.patches) {
+      if (p.fitted) viz::append_patch(ply, p.patch, viz_status(p.status));
+    }
+    if (v.grasp.found()) viz::append_frame_gizmo(ply, v.grasp.T_sensor_hand, 0.06);
+  }
+  return viz::write_ply(ply, path, why);
+}
+
+bool write_bar_chart_png(const std::vector<std::string>& groups, const std::vector<BarSeries>& series, int out_of,
+                         const std::string& title, const std::string& path, std::string* why) {
+  const int W = 640, H = 400, left = 50, right = 20, top = 40, bottom = 60;
+  viz::Image img(W, H, viz::Rgb8{255, 255, 255});
+  const viz::Rgb8 ink{30, 30, 30}, grid{220, 220, 220};
+  const viz::Rgb8 colours[4] = {{200, 90, 60}, {60, 120, 200}, {120, 170, 80}, {160, 100, 180}};
+  const int plot_h = H - top - bottom, plot_w = W - left - right;
+  viz::TextStyle text;
+  text.colour = ink;
+  text.halo = false;
+  text.scale = 2;
+  viz::draw_text(img, left, 10, title, text);
+  text.scale = 1;
+  for (int t = 0; t <= out_of; ++t) {  // a grid line per success count
+    const int v = top + plot_h - plot_h * t / std::max(out_of, 1);
+    viz::fill_rect(img, left, v, W - right, v, grid);
+    viz::draw_text(img, left - 20, v - 3, std::to_string(t), text);
+  }
+  const int ng = std::max<int>(1, static_cast<int>(groups.size())), ns = std::max<int>(1, static_cast<int>(series.size()));
+  const int group_w = plot_w / ng, bar_w = std::max(4, (group_w - 16) / ns);
+  for (int g = 0; g < ng && g < static_cast<int>(groups.size()); ++g) {
+    const int u0 = left + g * group_w + 8;
+    for (int k = 0; k < ns && k < static_cast<int>(series.size()); ++k) {
+      const int value = g < static_cast<int>(series[k].values.size()) ? series[k].values[g] : 0;
+      const int h = plot_h * value / std::max(out_of, 1);
+      viz::fill_rect(img, u0 + k * bar_w, top + plot_h - h, u0 + (k + 1) * bar_w - 2, top + plot_h, colours[k % 4]);
+    }
+    viz::draw_text(img, u0, top + plot_h + 8, groups[g], text);
+  }
+  for (int k = 0; k < ns && k < static_cast<int>(series.size()); ++k) {  // legend
+    const int u = left + k * 150, v = H - 24;
+    viz::fill_rect(img, u, v, u + 12, v + 8, colours[k % 4]);
+    viz::draw_text(img, u + 18, v, series[k].name, text);
+  }
+  return viz::write_png(img, path, why);
 }
 
 void declare_valve_task_options(ArgParser& args, bool with_robot) {

@@ -43,6 +43,22 @@ RigidTransformd pose_from_xyzrpy(const std::vector<double>& v);
 /// for an unknown name, std::runtime_error for a URDF that fails to load.
 KinematicChain robot_from_args(const std::string& robot, const std::optional<std::vector<double>>& base_pose);
 
+/// The overlay PNG of a valve result: the grey depth image, detected
+/// circles, patches coloured by status, each valve's grasp frame, a legend.
+/// False with the reason in `why`.
+bool write_valve_overlay_png(const OrganizedCloud& cloud, const ValveTaskResult& result, const std::string& path,
+                             std::string* why);
+/// The PLY scene of a valve result: the cloud, patch meshes, circles, grasp gizmos.
+bool write_valve_scene_ply(const OrganizedCloud& cloud, const ValveTaskResult& result, const std::string& path,
+                           std::string* why);
+/// A bar chart: successes (out of `out_of`) per viewpoint, one bar per series.
+struct BarSeries {
+  std::string name;
+  std::vector<int> values;
+};
+bool write_bar_chart_png(const std::vector<std::string>& groups, const std::vector<BarSeries>& series, int out_of,
+                         const std::string& title, const std::string& path, std::string* why);
+
 /// Declares --hand-radius, --turn-deg, --seeds, --baseline and (with_robot) --robot, --base-pose.
 void declare_valve_task_options(ArgParser& args, bool with_robot);
 /// ValveTaskOptions from those options (UsageError for bad values).

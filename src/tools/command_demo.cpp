@@ -81,7 +81,7 @@ void print_summary(const ValveTaskResult& r, const ValveScenario& s, const std::
   for (const auto& e : r.timings.entries()) {
     if (e.first != "total") std::printf(" %s %.2f", e.first.c_str(), e.second);
   }
-  std::printf("\n  wrote %s/{scene.pcd, truth.json, result.json}\n", dir.c_str());
+  std::printf("\n  wrote %s/{scene.pcd, truth.json, result.json, overlay.png, scene.ply}\n", dir.c_str());
 }
 
 int run_demo(int argc, char** argv) {
@@ -114,6 +114,8 @@ int run_demo(int argc, char** argv) {
                             {"translation", vec3_json(s.T_sensor_base.translation)}};
   if (why.empty()) write_json_file((dir / "truth.json").string(), truth, &why);
   if (why.empty()) write_json_file((dir / "result.json").string(), valve_result_json(result), &why);
+  if (why.empty()) write_valve_overlay_png(s.render.cloud, result, (dir / "overlay.png").string(), &why);
+  if (why.empty()) write_valve_scene_ply(s.render.cloud, result, (dir / "scene.ply").string(), &why);
   if (!why.empty()) {
     std::fprintf(stderr, "cpatch demo: %s\n", why.c_str());
     return 1;

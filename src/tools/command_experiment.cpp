@@ -211,8 +211,23 @@ int run_experiment(int argc, char** argv) {
     std::fprintf(stderr, "cpatch experiment: %s\n", why.c_str());
     return 1;
   }
+  std::vector<std::string> groups;
+  for (const double a : eo.view_angles_deg) groups.push_back(std::to_string(static_cast<int>(std::lround(a))) + " deg");
+  std::vector<BarSeries> series;
+  for (int k = 0; k < 2; ++k) {
+    for (const char* crit : {"standard", "strict"}) {
+      BarSeries b{std::string(kMethods[k]) + " " + crit, {}};
+      for (const auto& w : summary[kMethods[k]]["per_view"]) b.values.push_back(w[crit].get<int>());
+      series.push_back(b);
+    }
+  }
+  if (!write_bar_chart_png(groups, series, eo.valve_count, "valve turning successes per viewpoint",
+                           (dir / "experiment.png").string(), &why)) {
+    std::fprintf(stderr, "cpatch experiment: %s\n", why.c_str());
+    return 1;
+  }
   print_table(summary, eo.view_angles_deg);
-  std::printf("  wrote %s/{experiment.csv, experiment.json}\n", dir.string().c_str());
+  std::printf("  wrote %s/{experiment.csv, experiment.json, experiment.png}\n", dir.string().c_str());
   return 0;
 }
 

@@ -24,10 +24,13 @@ namespace {
 
 int run_valve(int argc, char** argv) {
   ArgParser args("valve", std::string("valve CLOUD.pcd --out RESULT.json [--hand-radius R] [--turn-deg PHI] "
-                                      "[--robot NAME|URDF] [--base-pose x,y,z,roll,pitch,yaw] [--seeds N] [--baseline]\n") +
+                                      "[--robot NAME|URDF] [--base-pose x,y,z,roll,pitch,yaw] [--png OVERLAY.png] [--ply SCENE.ply] "
+                                      "[--seeds N] [--baseline]\n") +
                               kSchema);
   args.positional("CLOUD.pcd", "organized point cloud (sensor frame)", true);
-  args.option("out", "RESULT.json", "where to write the result (required)");
+  args.option("out", "RESULT.json", "where to write the result (required)")
+      .option("png", "OVERLAY.png", "also draw the patches, circles and grasps over the depth image")
+      .option("ply", "SCENE.ply", "also write the cloud, patch meshes and grasp frames as a PLY scene");
   declare_valve_task_options(args, /*with_robot=*/true);
   if (!args.parse(argc, argv)) return 0;
   if (!args.has("out")) throw UsageError("option --out RESULT.json is required");
@@ -47,7 +50,10 @@ int run_valve(int argc, char** argv) {
     return 1;
   }
   std::string why;
-  if (!write_json_file(args.get("out"), valve_result_json(result), &why)) {
+  const bool written = write_json_file(args.get("out"), valve_result_json(result), &why) &&
+                       (!args.has("png") || write_valve_overlay_png(read.cloud, result, args.get("png"), &why)) &&
+                       (!args.has("ply") || write_valve_scene_ply(read.cloud, result, args.get("ply"), &why));
+  if (!written) {
     std::fprintf(stderr, "cpatch valve: %s\n", why.c_str());
     return 1;
   }

@@ -76,5 +76,5 @@ endforeach()
 
 # demo: runs in a temporary directory with no arguments but --out.
 cli_task_test(demo_outputs ${CMAKE_COMMAND} -DTOOL=${tool} "-DDIR=${out}/demo"
-              "-DFILES=scene.pcd;truth.json;result.json" "-DCHECKER=${checks}/check_valve_result.cmake"
+              "-DFILES=scene.pcd;truth.json;result.json;overlay.png;scene.ply" "-DCHECKER=${checks}/check_valve_result.cmake"
               -P "${checks}/check_demo.cmake")
