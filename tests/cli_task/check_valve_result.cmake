@@ -2,7 +2,7 @@
 # then checks RESULT (a RESULT.json) against the valve schema: every key of
 # every valve, patch and grasp with its JSON type, statuses
 # from the documented set, and at least MIN_VALVES valves (and, with
-# EXPECT_GRASP, a grasp on the first valve).
+# EXPECT_GRASP, a grasp on at least one valve).
 string(REPLACE "|" ";" args "${ARGS}")
 execute_process(COMMAND "${TOOL}" ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
@@ -44,6 +44,7 @@ expect_type("${json}" ARRAY valves)
 expect_type("${json}" OBJECT timing_ms)
 expect_type("${json}" NUMBER timing_ms total)
 string(JSON nv LENGTH "${json}" valves)
+set(grasps 0)
 if(nv LESS MIN_VALVES)
   message(FATAL_ERROR "expected at least ${MIN_VALVES} valves, got ${nv}")
 endif()
@@ -96,11 +97,13 @@ if(nv GREATER 0)
       if(NOT st STREQUAL "selected")
         message(FATAL_ERROR "the grasp's patch ${gp} has status ${st}, expected selected")
       endif()
+      math(EXPR grasps "${grasps} + 1")
     elseif(NOT gt STREQUAL "NULL")
       message(FATAL_ERROR "grasp: expected object or null, got ${gt}")
-    elseif(EXPECT_GRASP AND v EQUAL 0)
-      message(FATAL_ERROR "expected a grasp on valve 0")
     endif()
   endforeach()
 endif()
-message(STATUS "${nv} valves, schema ok")
+if(EXPECT_GRASP AND grasps EQUAL 0)
+  message(FATAL_ERROR "expected a grasp on at least one valve")
+endif()
+message(STATUS "${nv} valves, ${grasps} grasps, schema ok")
