@@ -75,7 +75,7 @@ TEST(ObjectGraspTask, RealKinectFrames) {
   const fs::path dir(CPATCH_DATA_DIR);
   if (!fs::exists(dir / "mosd" / "learn0.pcd")) GTEST_SKIP() << "no data in " << dir;
   ObjectGraspTask task;
-  for (const fs::path p : {dir / "mosd" / "learn0.pcd", dir / "mosd" / "learn5.pcd",
+  for (const fs::path& p : {dir / "mosd" / "learn0.pcd", dir / "mosd" / "learn5.pcd",
                            dir / "table_scene_mug_stereo_textured.pcd"}) {
     if (!fs::exists(p)) continue;
     const PcdReadResult read = read_pcd(p.string());
