@@ -31,7 +31,7 @@ function(cpatch_add_gtest name)
 endfunction()
 
 # One folder per module; each owns its CMakeLists.txt.
-foreach(module core sensor fit validate ceres cloud detect pcl sim robot refine viz tools cli_perception package docs)
+foreach(module core sensor fit validate ceres cloud detect pcl sim robot refine viz task tools cli_perception cli_task package docs)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
   endif()
