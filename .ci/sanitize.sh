@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# AddressSanitizer + UndefinedBehaviorSanitizer job (halts on the first error).
+#
+# 1. g++, Debug -O1, CPATCH_SANITIZE: the header-only modules' unit tests
+#    (core, fit, validate, cloud, detect, sim, refine, robot) and the fuzz
+#    targets with the standalone driver (corpus replay + bounded mutations).
+#    The slow PCL-heavy targets (tool, Ceres, benchmarks, examples) are off.
+# 2. clang++ with libFuzzer (when clang++ can link -fsanitize=fuzzer): the
+#    same fuzz targets, coverage-guided, for a bounded time each
+#    (CPATCH_FUZZ_SECONDS, default 20).
+#
+# Build trees: ./build-sanitize and ./build-fuzz (set CPATCH_SANITIZE_JOBS to
+# change the parallelism, default nproc).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs="${CPATCH_SANITIZE_JOBS:-$(nproc)}"
+fuzz_seconds="${CPATCH_FUZZ_SECONDS:-20}"
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:halt_on_error=1}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
+
+common=(-DCPATCH_SANITIZE=ON -DCPATCH_BUILD_TOOLS=OFF -DCPATCH_BUILD_EXAMPLES=OFF
+        -DCPATCH_BUILD_BENCHMARKS=OFF -DCPATCH_BUILD_CERES=OFF -DCPATCH_BUILD_FUZZ=ON
+        -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g")
+
+configure() {  # configure <dir> <args...>: quiet unless it fails
+  local dir="$1"
+  shift
+  cmake -S . -B "$dir" "$@" > "$dir.configure.log" 2>&1 || { cat "$dir.configure.log"; exit 1; }
+  rm -f "$dir.configure.log"
+}
+
+echo "== sanitize: g++ ASan+UBSan unit tests and fuzz replay (build-sanitize)"
+configure build-sanitize "${common[@]}" -DCPATCH_BUILD_TESTS=ON
+cmake --build build-sanitize -j"$jobs"
+ctest --test-dir build-sanitize --output-on-failure -j"$jobs" -L "unit|fuzz" -LE "fuzz-long|load"
+
+if command -v clang++ > /dev/null &&
+   echo 'extern "C" int LLVMFuzzerTestOneInput(const unsigned char*, unsigned long) { return 0; }' |
+     clang++ -x c++ -fsanitize=fuzzer,address,undefined -o /dev/null - 2> /dev/null; then
+  echo "== sanitize: clang++ libFuzzer targets, ${fuzz_seconds} s each (build-fuzz)"
+  configure build-fuzz "${common[@]}" -DCPATCH_BUILD_TESTS=OFF -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang \
+    -DCPATCH_FUZZ_SECONDS="$fuzz_seconds"
+  cmake --build build-fuzz -j"$jobs"
+  ctest --test-dir build-fuzz --output-on-failure -j"$jobs" -L fuzz -LE fuzz-long
+else
+  echo "== sanitize: clang++ with -fsanitize=fuzzer not available; libFuzzer runs skipped"
+fi
