@@ -130,6 +130,14 @@ bool patch_from_slots(SurfaceType st, BoundType bt, const PatchSlots& v, std::si
     const typename Bound<S>::Params bp =
         quad ? typename Bound<S>::Params{S(v[2]), S(v[3]), S(v[0]), S(v[1]), S(v[10])}
              : typename Bound<S>::Params{S(v[2]), S(v[3]), S(0), S(0), S(0)};
+    // Sizes whose area over- or underflows float32 (e.g. a 3e38 m axis) are
+    // not a patch: its area, coverage and containment tests would be inf or 0.
+    const Bound<float> bf = Bound<float>::make(
+        bt, quad ? Bound<float>::Params{v[2], v[3], v[0], v[1], v[10]} : Bound<float>::Params{v[2], v[3], 0, 0, 0});
+    if (!(std::isfinite(bf.area()) && bf.area() > 0.0f)) {
+      why = "bound area " + std::to_string(double(bf.area())) + " m^2 is outside the float32 range";
+      return false;
+    }
     patch = Patch<S>(surface, Bound<S>::make(bt, bp), RigidTransform<S>::from_rotation_vector(r, t));
   } catch (const std::invalid_argument& e) {
     why = e.what();
@@ -193,7 +201,7 @@ enum class DecodeStatus : std::uint8_t {
   kTruncated,      ///< fewer bytes than the header or than the record's size
   kBadVersion,     ///< version byte != kPatchEncodingVersion or reserved byte != 0
   kBadType,        ///< unknown surface or bound type, or a quad on a curved surface
-  kInvalidValues,  ///< NaN/Inf, sizes <= 0, |r| > pi, or a type invariant broken
+  kInvalidValues,  ///< NaN/Inf, sizes <= 0 or with an area beyond float32, |r| > pi, or a broken type invariant
 };
 
 inline const char* to_string(DecodeStatus s) {

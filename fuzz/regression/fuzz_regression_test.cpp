@@ -1,0 +1,43 @@
+// Regression tests for the inputs the fuzz targets found crashing or breaking
+// an invariant: each reads its reproducer from fuzz/corpus/<target>/crash_*
+// (which every fuzz run also replays) and asserts the fixed behaviour.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "cpatch/core/patch_encoding.hpp"
+
+namespace {
+
+std::vector<std::uint8_t> reproducer(const std::string& target, const std::string& name) {
+  const std::string path = std::string(CPATCH_SOURCE_DIR) + "/fuzz/corpus/" + target + "/" + name;
+  std::ifstream in(path, std::ios::binary);
+  EXPECT_TRUE(in.good()) << path;
+  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// patch_decode_fuzz: a plane + ellipse record with rx = FLT_MAX decoded into a
+// Patch<float> whose area() was +inf. Such records are now kInvalidValues in
+// float and double alike (a record that decodes in double decodes in float).
+TEST(FuzzRegression, PatchRecordWithAnAreaBeyondFloatIsInvalid) {
+  const auto bytes = reproducer("patch_decode_fuzz", "crash_huge_bound_area");
+  ASSERT_EQ(bytes.size(), cpatch::kPatchRecordSize);
+  const auto f = cpatch::decode_patch<float>(bytes.data(), bytes.size());
+  const auto d = cpatch::decode_patch<double>(bytes.data(), bytes.size());
+  EXPECT_EQ(f.status, cpatch::DecodeStatus::kInvalidValues) << f.message;
+  EXPECT_EQ(d.status, cpatch::DecodeStatus::kInvalidValues) << d.message;
+  EXPECT_NE(f.message.find("area"), std::string::npos) << f.message;
+  // Areas that underflow to 0 in float are refused the same way.
+  std::vector<std::uint8_t> tiny = bytes;
+  const float small = 1e-30f;
+  for (int slot : {2, 3}) cpatch::detail::store_f32_le(small, tiny.data() + 4 + 4 * slot);
+  EXPECT_EQ(cpatch::decode_patch<float>(tiny.data(), tiny.size()).status, cpatch::DecodeStatus::kInvalidValues);
+}
+
+}  // namespace
