@@ -13,7 +13,7 @@ function(cpatch_add_benchmark name)
   endif()
 endfunction()
 
-foreach(module fit validate cloud detect sim robot refine)
+foreach(module fit validate cloud detect sim robot refine load)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
   endif()

@@ -77,9 +77,3 @@ if(COMMAND cpatch_add_gtest)
   cpatch_add_gtest(fuzz_regression_test SOURCES regression/fuzz_regression_test.cpp LABELS fuzz-regression)
 endif()
 
-# The fuzzers' findings as unit tests (label unit: part of every test run).
-if(COMMAND cpatch_add_gtest)
-  find_package(GTest REQUIRED)
-  include(GoogleTest)
-  cpatch_add_gtest(fuzz_regression_test SOURCES regression/fuzz_regression_test.cpp LABELS fuzz-regression)
-endif()

@@ -21,7 +21,7 @@ function(cpatch_add_gtest name)
 endfunction()
 
 # One folder per module; each owns its CMakeLists.txt.
-foreach(module core sensor fit validate ceres cloud detect pcl sim robot refine tools package)
+foreach(module core sensor fit validate ceres cloud detect pcl sim robot refine tools package properties cli_reliability)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt")
     add_subdirectory(${module})
   endif()

@@ -1,0 +1,27 @@
+# Runs TOOL with ARGS ("|"-separated) and checks the tool's error contract:
+# exit code EXPECT_RC, nothing on stdout, exactly one line on stderr (no PCL
+# console message, no "terminate called", no stack trace), and that line
+# matches EXPECT_REGEX (what was wrong: the file, the option or the value).
+string(REPLACE "|" ";" args "${ARGS}")
+execute_process(COMMAND "${TOOL}" ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
+if(NOT rc STREQUAL "${EXPECT_RC}")
+  message(FATAL_ERROR "expected exit code ${EXPECT_RC}, got '${rc}' (stderr: ${err})")
+endif()
+if(NOT out STREQUAL "")
+  message(FATAL_ERROR "expected no stdout, got: ${out}")
+endif()
+string(REGEX MATCHALL "\n" newlines "${err}")
+list(LENGTH newlines n)
+if(NOT n EQUAL 1 OR NOT err MATCHES "\n$")
+  message(FATAL_ERROR "expected one line on stderr, got ${n}: ${err}")
+endif()
+if(err MATCHES "terminate called|Aborted|\\[pcl::|PCL|Segmentation fault|what\\(\\)")
+  message(FATAL_ERROR "stderr carries a crash or library console message: ${err}")
+endif()
+if(NOT err MATCHES "^cpatch [a-z]+: ")
+  message(FATAL_ERROR "stderr line does not start with 'cpatch <command>: ': ${err}")
+endif()
+if(DEFINED EXPECT_REGEX AND NOT err MATCHES "${EXPECT_REGEX}")
+  message(FATAL_ERROR "stderr does not match '${EXPECT_REGEX}': ${err}")
+endif()
+message(STATUS "rc ${rc}, stderr: ${err}")
