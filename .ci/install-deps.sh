@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libpcl-dev libceres-dev liburdfdom-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libpng-dev
+  clang libclang-rt-14-dev  # .ci/sanitize.sh: libFuzzer (-fsanitize=fuzzer) and clang's ASan/UBSan runtimes
 )
 missing=()
 for p in "${packages[@]}"; do
