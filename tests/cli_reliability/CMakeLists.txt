@@ -3,6 +3,10 @@
 # (2 for usage errors, 1 for data errors) with one clear line on stderr
 # naming the problem (expect_error.cmake). Only commands of this branch:
 # render, segment, evaluate.
+
+# The library's Options::validate() messages (field, value, expected).
+cpatch_add_gtest(options_messages_test SOURCES options_messages_test.cpp LABELS cli)
+
 if(NOT TARGET cpatch_tool)
   return()
 endif()

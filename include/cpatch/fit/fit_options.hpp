@@ -5,6 +5,7 @@
 /// double fits; `validate()` names the bad field, its value and the range.
 
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <string>
 
@@ -101,8 +102,11 @@ struct FitOptions {
   /// True when every field is in range; otherwise false with `why` naming
   /// the field, its value and what was expected.
   bool validate(std::string* why = nullptr) const {
-    auto fail = [&](const char* field, double value, const char* expected) {
-      if (why) *why = std::string("FitOptions.") + field + " = " + std::to_string(value) + ", expected " + expected;
+    auto fail = [&](const char* field, double value, const std::string& expected) {
+      // %g, not std::to_string: 1e-9 must not print as 0.000000, nor 3 as 3.000000.
+      char text[32];
+      std::snprintf(text, sizeof text, "%.9g", value);
+      if (why) *why = std::string("FitOptions.") + field + " = " + text + ", expected " + expected;
       return false;
     };
     if (!(std::isfinite(robust_scale) && robust_scale > 0)) return fail("robust_scale", robust_scale, "> 0");
@@ -112,9 +116,15 @@ struct FitOptions {
     if (!(bound_containment > 0 && bound_containment < 1))
       return fail("bound_containment", bound_containment, "in (0, 1)");
     if (min_points < 6) return fail("min_points", min_points, ">= 6");
-    if (max_points < min_points) return fail("max_points", max_points, ">= min_points");
+    if (max_points < min_points) return fail("max_points", max_points, ">= min_points = " + std::to_string(min_points));
     if (!(min_spread_ratio >= 0 && min_spread_ratio < 1)) return fail("min_spread_ratio", min_spread_ratio, "in [0, 1)");
-    if (!viewpoint.allFinite()) return fail("viewpoint", viewpoint.norm(), "finite coordinates");
+    if (!viewpoint.allFinite()) {
+      if (why) {
+        *why = "FitOptions.viewpoint = (" + std::to_string(viewpoint.x()) + ", " + std::to_string(viewpoint.y()) + ", " +
+               std::to_string(viewpoint.z()) + "), expected finite coordinates";
+      }
+      return false;
+    }
     if (max_iterations < 1) return fail("max_iterations", max_iterations, ">= 1");
     if (!(std::isfinite(initial_lambda) && initial_lambda > 0)) return fail("initial_lambda", initial_lambda, "> 0");
     if (!(std::isfinite(lambda_factor) && lambda_factor > 1)) return fail("lambda_factor", lambda_factor, "> 1");
