@@ -51,7 +51,8 @@ struct RefinementOptions {
     if (!(huber_sigmas > 0)) return fail("huber_sigmas = " + std::to_string(huber_sigmas) + ", expected > 0");
     if (!(axial_sigma_per_m2 > 0)) return fail("axial_sigma_per_m2 = " + std::to_string(axial_sigma_per_m2) + ", expected > 0");
     if (!(lateral_sigma_per_m > 0)) return fail("lateral_sigma_per_m = " + std::to_string(lateral_sigma_per_m) + ", expected > 0");
-    if (!(relative_tolerance >= 0)) return fail("relative_tolerance must be >= 0");
+    if (!(relative_tolerance >= 0))
+      return fail("relative_tolerance = " + std::to_string(relative_tolerance) + ", expected >= 0");
     return true;
   }
 

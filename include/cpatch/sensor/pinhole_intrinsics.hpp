@@ -32,7 +32,9 @@ struct PinholeIntrinsics {
     };
     if (!(std::isfinite(fx) && fx > 0)) return fail("intrinsics fx must be finite and > 0, got " + std::to_string(fx));
     if (!(std::isfinite(fy) && fy > 0)) return fail("intrinsics fy must be finite and > 0, got " + std::to_string(fy));
-    if (!std::isfinite(cx) || !std::isfinite(cy)) return fail("intrinsics principal point must be finite");
+    if (!std::isfinite(cx) || !std::isfinite(cy)) {
+      return fail("intrinsics principal point must be finite, got (" + std::to_string(cx) + ", " + std::to_string(cy) + ")");
+    }
     if (width <= 0 || height <= 0) {
       return fail("intrinsics size must be positive, got " + std::to_string(width) + "x" + std::to_string(height));
     }
