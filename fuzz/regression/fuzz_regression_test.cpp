@@ -40,4 +40,26 @@ TEST(FuzzRegression, PatchRecordWithAnAreaBeyondFloatIsInvalid) {
   EXPECT_EQ(cpatch::decode_patch<float>(tiny.data(), tiny.size()).status, cpatch::DecodeStatus::kInvalidValues);
 }
 
+// patch_decode_fuzz: an elliptic paraboloid with denormal curvatures
+// (kx = 1.4e-42, ky = 2.9e-39) decoded in double but not in float: the
+// same-sign test was kx * ky > 0, which underflows to 0 in float. A record
+// that decodes in double must decode in float (encode()'s promise).
+TEST(FuzzRegression, TinyCurvaturesOfTheSameSignAreElliptic) {
+  const auto bytes = reproducer("patch_decode_fuzz", "crash_denormal_curvatures");
+  const auto d = cpatch::decode_patch<double>(bytes.data(), bytes.size());
+  const auto f = cpatch::decode_patch<float>(bytes.data(), bytes.size());
+  ASSERT_TRUE(d.ok()) << d.message;
+  ASSERT_TRUE(f.ok()) << f.message;
+  EXPECT_EQ(f.patch.surface().type(), cpatch::SurfaceType::kEllipticParaboloid);
+  EXPECT_NO_THROW(cpatch::Surface<float>::elliptic_paraboloid(1e-23f, 1e-23f));
+  EXPECT_NO_THROW(cpatch::Surface<float>::hyperbolic_paraboloid(-1e-23f, 1e-23f));
+  EXPECT_THROW(cpatch::Surface<float>::elliptic_paraboloid(-1e-23f, 1e-23f), std::invalid_argument);
+  // The message prints the values readably.
+  try {
+    cpatch::Surface<float>::elliptic_paraboloid(-1e-23f, 1e-23f);
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("kx=-1e-23"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace

@@ -22,6 +22,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -68,12 +69,12 @@ class Surface {
 
   static Surface plane() { return {}; }
   static Surface elliptic_paraboloid(S kx, S ky) {
-    require(std::isfinite(kx) && std::isfinite(ky) && kx * ky > S(0),
+    require(std::isfinite(kx) && std::isfinite(ky) && same_sign(kx, ky),
             "elliptic paraboloid needs finite curvatures of the same sign, got kx=", kx, ky);
     return Surface(SurfaceType::kEllipticParaboloid, kx, ky);
   }
   static Surface hyperbolic_paraboloid(S kx, S ky) {
-    require(std::isfinite(kx) && std::isfinite(ky) && kx * ky < S(0),
+    require(std::isfinite(kx) && std::isfinite(ky) && same_sign(kx, -ky),
             "hyperbolic paraboloid needs finite curvatures of opposite signs, got kx=", kx, ky);
     return Surface(SurfaceType::kHyperbolicParaboloid, kx, ky);
   }
@@ -108,7 +109,7 @@ class Surface {
     if (ky == S(0)) {
       throw std::invalid_argument("paraboloid with ky=0 and kx!=0 is not canonical: swap the axes (Patch::canonical)");
     }
-    return kx * ky > S(0) ? elliptic_paraboloid(kx, ky) : hyperbolic_paraboloid(kx, ky);
+    return same_sign(kx, ky) ? elliptic_paraboloid(kx, ky) : hyperbolic_paraboloid(kx, ky);
   }
   /// Builds a surface of a given type from its stored curvatures (as in
   /// type(), kx(), ky()); throws std::invalid_argument if they break the type.
@@ -192,9 +193,14 @@ class Surface {
   static bool nonzero(S k) { return std::isfinite(k) && k != S(0); }
   static void require(bool ok, const char* what, S a, S b) {
     if (!ok) {
-      throw std::invalid_argument(std::string(what) + std::to_string(a) + ", ky=" + std::to_string(b));
+      char text[64];  // %g: a curvature of 1e-42 must not print as 0.000000
+      std::snprintf(text, sizeof text, "%.9g, ky=%.9g", double(a), double(b));
+      throw std::invalid_argument(std::string(what) + text);
     }
   }
+  /// Signs compared directly: kx * ky underflows to 0 for tiny curvatures
+  /// (1e-23 * 1e-23 in float), which made a valid elliptic paraboloid invalid.
+  static bool same_sign(S a, S b) { return (a > S(0) && b > S(0)) || (a < S(0) && b < S(0)); }
 
   SurfaceType type_ = SurfaceType::kPlane;
   S kx_ = S(0);
