@@ -6,10 +6,15 @@
 // clang build does the real fuzzing.
 //
 // Usage: <target> [-runs=N] [-seed=N] [-max_total_time=S] [-max_len=N] <file|dir>...
-// On a crash the sanitizer (or abort) reports; the input being run is in
-// ./standalone-current-input (written before each mutated run).
+// On a crash (a signal, or a sanitizer's report) the input being run is
+// written to ./crash-standalone (like libFuzzer's crash-<sha1>) before the
+// process dies.
+
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -23,6 +28,7 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
 extern "C" __attribute__((weak)) int LLVMFuzzerInitialize(int* argc, char*** argv);
+extern "C" __attribute__((weak)) void __sanitizer_set_death_callback(void (*callback)(void));
 
 namespace {
 
@@ -145,17 +151,51 @@ void mutate_once(Bytes& b, const std::vector<Bytes>& corpus, Rng& rng, std::size
   if (b.size() > max_len) b.resize(max_len);
 }
 
+// The input being run, for the crash handlers (async-signal-safe writes only).
+const std::uint8_t* g_current = nullptr;
+std::size_t g_current_size = 0;
+
+void save_current_input() {
+  if (!g_current) return;
+  const int fd = ::open("crash-standalone", O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) return;
+  std::size_t done = 0;
+  while (done < g_current_size) {
+    const ssize_t w = ::write(fd, g_current + done, g_current_size - done);
+    if (w <= 0) break;
+    done += static_cast<std::size_t>(w);
+  }
+  ::close(fd);
+  static const char msg[] = "standalone driver: crashing input written to ./crash-standalone\n";
+  (void)!::write(2, msg, sizeof msg - 1);
+}
+
+extern "C" void on_fatal_signal(int sig) {
+  save_current_input();
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
+void install_crash_handlers() {
+  for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL}) std::signal(sig, on_fatal_signal);
+  if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(save_current_input);
+}
+
 void run(const Bytes& b) {
   // A copy of exactly the input's size, so ASan sees reads past its end.
   std::uint8_t* copy = static_cast<std::uint8_t*>(std::malloc(b.empty() ? 1 : b.size()));
   if (!b.empty()) std::memcpy(copy, b.data(), b.size());
+  g_current = copy;
+  g_current_size = b.size();
   LLVMFuzzerTestOneInput(copy, b.size());
+  g_current = nullptr;
   std::free(copy);
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  install_crash_handlers();
   if (LLVMFuzzerInitialize) LLVMFuzzerInitialize(&argc, &argv);
   const Args a = parse(argc, argv);
   const auto start = std::chrono::steady_clock::now();
@@ -174,10 +214,6 @@ int main(int argc, char** argv) {
     Bytes b = corpus[rng.below(corpus.size())];
     const std::size_t steps = 1 + rng.below(4);
     for (std::size_t k = 0; k < steps; ++k) mutate_once(b, corpus, rng, a.max_len);
-    {
-      std::ofstream out("standalone-current-input", std::ios::binary | std::ios::trunc);
-      out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
-    }
     run(b);
   }
   std::printf("standalone driver: %lld corpus inputs replayed, %lld mutations run (seed %llu) in %.1f s\n", replayed,
