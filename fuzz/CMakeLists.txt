@@ -75,5 +75,9 @@ if(COMMAND cpatch_add_gtest)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   cpatch_add_gtest(fuzz_regression_test SOURCES regression/fuzz_regression_test.cpp LABELS fuzz-regression)
+  if(TARGET cpatch::pcl)
+    cpatch_add_gtest(pcd_regression_test SOURCES regression/pcd_regression_test.cpp LIBS cpatch::pcl
+                     LABELS fuzz-regression)
+  endif()
 endif()
 

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 
@@ -67,6 +68,11 @@ PcdReadResult read_pcd(const std::string& path, const PcdReadOptions& options) {
     return r;
   };
   if (!std::ifstream(path).good()) return fail(PcdStatus::kFileNotFound, "cannot open file");
+  // PCL 1.13's PCDReader dereferences a null mapping on an empty file
+  // (segfault) and reads directories as files: refuse both before it runs.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return fail(PcdStatus::kMalformed, "not a regular file");
+  if (std::filesystem::file_size(path, ec) == 0 || ec) return fail(PcdStatus::kMalformed, "file is empty");
 
   pcl::PCLPointCloud2 blob;
   {
@@ -74,6 +80,46 @@ PcdReadResult read_pcd(const std::string& path, const PcdReadOptions& options) {
     pcl::PCDReader reader;
     int code = -1;
     try {
+      // PCL 1.13's read() crashes (getFieldsList on an empty field list,
+      // PCL issue #5854) when the header declares no fields: read the header
+      // first and refuse such files.
+      Eigen::Vector4f origin;
+      Eigen::Quaternionf orientation;
+      int version = 0, data_type = 0;
+      unsigned int data_idx = 0;
+      code = reader.readHeader(path, blob, origin, orientation, version, data_type, data_idx);
+      if (code < 0) {
+        return fail(PcdStatus::kMalformed, "not a readable PCD file (PCL reader code " + std::to_string(code) + ")");
+      }
+      if (blob.fields.empty()) return fail(PcdStatus::kMalformed, "the header declares no FIELDS");
+      // PCL allocates what the header claims before reading: a 100-byte file
+      // saying WIDTH 2000000000 would take gigabytes. The data must fit the file
+      // (ascii: a point needs at least one byte; binary_compressed: LZF
+      // expands at most ~100x here, far beyond real clouds).
+      const std::uintmax_t size = std::filesystem::file_size(path, ec);
+      const std::uintmax_t points = std::uintmax_t(blob.width) * blob.height;
+      const std::uintmax_t bytes = points * blob.point_step;
+      const std::uintmax_t body = size > data_idx ? size - data_idx : 0;
+      const bool fits = data_type == 0 ? points <= body : data_type == 1 ? bytes <= body : bytes / 100 <= body;
+      if (fits && data_type == 2) {
+        // binary_compressed: two uint32 (compressed, uncompressed size) lead
+        // the data; PCL allocates the uncompressed size unchecked (4 GB for
+        // 0xffffffff): it must be the header's size, the compressed part in the file.
+        std::uint32_t sizes[2] = {0, 0};
+        std::ifstream in(path, std::ios::binary);
+        in.seekg(std::streamoff(data_idx));
+        in.read(reinterpret_cast<char*>(sizes), sizeof sizes);
+        if (!in || sizes[1] != bytes || std::uintmax_t(sizes[0]) + 8 > body) {
+          return fail(PcdStatus::kMalformed, "binary_compressed sizes (" + std::to_string(sizes[0]) + ", " +
+                                                 std::to_string(sizes[1]) + ") disagree with the header (" +
+                                                 std::to_string(bytes) + " bytes) or the file");
+        }
+      }
+      if (ec || !fits) {
+        return fail(PcdStatus::kMalformed, "the header claims " + std::to_string(points) + " points (" +
+                                               std::to_string(bytes) + " bytes), more than the file's " +
+                                               std::to_string(body) + " data bytes hold");
+      }
       code = reader.read(path, blob);
     } catch (const std::exception& e) {
       return fail(PcdStatus::kMalformed, std::string("not a readable PCD file (") + e.what() + ")");
