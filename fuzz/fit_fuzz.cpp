@@ -8,6 +8,8 @@
 // (duplicate / collinear / fresh) and coordinates.
 
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "cpatch/fit/patch_fitter.hpp"
@@ -127,6 +129,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       o, wsf);
   check_result(rf, pts.size());
 
+  if (std::getenv("CPATCH_FUZZ_VERBOSE")) {  // what the inputs reach, for tuning the corpus
+    std::fprintf(stderr, "fit_fuzz: %zu points: double %s (%d used, %d it), float %s\n", pts.size(), cpatch::to_string(r.status),
+                 r.points_used, r.iterations, cpatch::to_string(rf.status));
+  }
   if (r.ok()) {
     cpatch::ValidationOptions vo;
     const auto v = cpatch::validate_patch(r.patch, span, vo);

@@ -14,7 +14,9 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   // read_pcd takes a path: one scratch file per process, rewritten per input.
-  static const std::string path = "pcd_fuzz_input_" + std::to_string(::getpid()) + ".pcd";
+  // In memory (/dev/shm) when there is one: the disk is the bottleneck.
+  static const std::string path = std::string(::access("/dev/shm", W_OK) == 0 ? "/dev/shm/" : "") + "cpatch_pcd_fuzz_" +
+                                  std::to_string(::getpid()) + ".pcd";
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) return 0;
   if (size > 0) std::fwrite(data, 1, size, f);

@@ -57,7 +57,10 @@ for i, text in enumerate([
 
 # --- fit_fuzz: option bytes, point mode, points (see fit_fuzz.cpp) ----------
 def fit_input(opts, mode, per_point, n, kind):
-    out = bytes(opts) + bytes([mode & 0xFF, per_point])
+    # opts: residual/loss/centre bits, forced types, min_points; then the
+    # u32 of max_points, max_iterations, significance, viewpoint (10 bytes).
+    a, b, c, extra, iters, signif, view = opts
+    out = bytes([a, b, c]) + struct.pack("<I", extra) + bytes([iters, signif, view, per_point, mode & 0xFF])
     for _ in range(n):
         if kind == "smooth":
             out += bytes([rng.randrange(48, 96)] + [rng.randrange(256) for _ in range(4)])
