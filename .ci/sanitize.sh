@@ -38,7 +38,8 @@ if command -v clang++ > /dev/null &&
    echo 'extern "C" int LLVMFuzzerTestOneInput(const unsigned char*, unsigned long) { return 0; }' |
      clang++ -x c++ -fsanitize=fuzzer,address,undefined -o /dev/null - 2> /dev/null; then
   echo "== sanitize: clang++ libFuzzer targets, ${fuzz_seconds} s each (build-fuzz)"
-  configure build-fuzz "${common[@]}" -DCPATCH_BUILD_TESTS=OFF -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang \
+  configure build-fuzz "${common[@]}" -DCPATCH_BUILD_TESTS=OFF -DCPATCH_BUILD_ROBOT=OFF \
+    -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang \
     -DCPATCH_FUZZ_SECONDS="$fuzz_seconds"
   cmake --build build-fuzz -j"$jobs"
   ctest --test-dir build-fuzz --output-on-failure -j"$jobs" -L fuzz -LE fuzz-long
