@@ -5,7 +5,7 @@
 # render, segment, evaluate.
 
 # The library's Options::validate() messages (field, value, expected).
-cpatch_add_gtest(options_messages_test SOURCES options_messages_test.cpp LABELS cli)
+cpatch_add_gtest(options_messages_test SOURCES options_messages_test.cpp refinement_messages_test.cpp LABELS cli)
 
 if(NOT TARGET cpatch_tool)
   return()

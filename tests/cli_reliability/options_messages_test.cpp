@@ -8,7 +8,6 @@
 #include <limits>
 #include <string>
 
-#include "cpatch/detect/model_refinement.hpp"
 #include "cpatch/fit/fit_options.hpp"
 #include "cpatch/sensor/pinhole_intrinsics.hpp"
 
@@ -26,18 +25,18 @@ TEST(OptionsMessages, FitOptionsPrintValuesReadably) {
   FitOptions o;
   o.min_points = 3;
   EXPECT_EQ(why_invalid(o), "FitOptions.min_points = 3, expected >= 6");
-  o = {};
+  o = FitOptions{};
   o.type_significance = -1e-9;
   EXPECT_EQ(why_invalid(o), "FitOptions.type_significance = -1e-09, expected >= 0");
-  o = {};
+  o = FitOptions{};
   o.max_points = 8;
   o.min_points = 10;
   EXPECT_EQ(why_invalid(o), "FitOptions.max_points = 8, expected >= min_points = 10");
-  o = {};
+  o = FitOptions{};
   o.viewpoint.y() = std::numeric_limits<double>::quiet_NaN();
   const std::string v = why_invalid(o);
   EXPECT_NE(v.find("FitOptions.viewpoint = (0.000000, nan, 0.000000)"), std::string::npos) << v;
-  o = {};
+  o = FitOptions{};
   o.robust_scale = std::numeric_limits<double>::infinity();
   EXPECT_EQ(why_invalid(o), "FitOptions.robust_scale = inf, expected > 0");
 }
@@ -49,12 +48,6 @@ TEST(OptionsMessages, IntrinsicsNameThePrincipalPoint) {
   EXPECT_NE(why.find("principal point"), std::string::npos) << why;
   EXPECT_NE(why.find("319.5"), std::string::npos) << why;
   EXPECT_NE(why.find("nan"), std::string::npos) << why;
-}
-
-TEST(OptionsMessages, RefinementToleranceNamesItsValue) {
-  RefinementOptions o;
-  o.relative_tolerance = -1;
-  EXPECT_EQ(why_invalid(o), "RefinementOptions.relative_tolerance = -1.000000, expected >= 0");
 }
 
 }  // namespace
