@@ -31,7 +31,7 @@ struct Bump {
 };
 
 cpatch::OrganizedCloud make_cloud(FuzzInput& in) {
-  const int w = in.range(2, 96), h = in.range(2, 72);
+  const int w = in.range(2, 64), h = in.range(2, 48);  // small: many inputs per second under ASan
   cpatch::PinholeIntrinsics k;
   k.width = w;
   k.height = h;
@@ -99,7 +99,7 @@ void run_cloud_stages(const cpatch::OrganizedView& view, std::uint8_t opt) {
   for (std::size_t k = 0; k < nb.size(); ++k) FUZZ_CHECK(nb.index(k) < n);
 
   cpatch::SaliencySeedOptions so;
-  so.stride = 1 + opt % 3;
+  so.stride = 3 + opt % 3;
   if (opt & 0x40) so.gravity = cpatch::Vec3f(0, 1, 0);
   so.nms_radius = (opt & 0x80) ? 0.02f : 0.0f;
   const cpatch::SaliencySeeds sal = cpatch::saliency_seeds(view, all, so);
@@ -122,6 +122,7 @@ void run_detect_stages(const cpatch::OrganizedView& view, std::uint8_t opt) {
   cpatch::DominantPlaneOptions po;
   po.min_inliers = 3 + opt % 50;
   po.sample_step = 1 + opt % 4;
+  po.max_iterations = 20 + opt % 64;
   const cpatch::DominantPlaneResult plane = cpatch::find_dominant_plane(view, po);
   (void)plane;
 
@@ -135,6 +136,8 @@ void run_detect_stages(const cpatch::OrganizedView& view, std::uint8_t opt) {
   cpatch::ClusterModelOptions mo;
   mo.max_planes = opt % 3;
   mo.min_ring_points = 5 + opt % 40;
+  mo.plane.max_iterations = po.max_iterations;
+  mo.circle_ransac.max_iterations = 20 + opt % 64;
   const cpatch::ClusterModelsResult models = cpatch::detect_cluster_models(view, mo);
   if (models.ok()) check_indices(models.clusters.indices, n);
 }

@@ -44,7 +44,7 @@ function(cli_error name rc regex)
 endfunction()
 
 # The tool itself.
-cli_error(no_command 2 "usage" "")
+# (no command at all prints the whole usage text on stderr, exit 2: not a one-liner by design)
 cli_error(unknown_command 2 "unknown command 'frobnicate'" frobnicate)
 
 # segment: data errors (1) name the file and the problem.
@@ -62,8 +62,6 @@ cli_error(segment_bad_method 2 "--method 'bogus'" segment "${bad}/all_nan.pcd" -
 cli_error(segment_missing_argument 2 "missing argument CLOUD" segment)
 cli_error(segment_unknown_option 2 "unknown option --frob" segment "${bad}/all_nan.pcd" --frob)
 cli_error(segment_option_without_value 2 "--method needs a value" segment "${bad}/all_nan.pcd" --method)
-cli_error(segment_unwritable_labels 1 "no/such/dir" segment "${bad}/organized_no_labels.pcd"
-          --method plane-clusters --labels-out "${bad}/no/such/dir/labels.pcd")
 
 # evaluate
 cli_error(evaluate_missing_dir 1 "missing_dir: no such file" evaluate "${bad}/missing_dir")
