@@ -29,6 +29,8 @@ cpatch::FitOptions fuzz_options(FuzzInput& in) {
   o.compute_covariance = (a & 16) == 0;
   if (b % 9 < cpatch::kSurfaceTypeCount) o.surface_type = static_cast<cpatch::SurfaceType>(b % 9);
   if ((b >> 4) % 6 < cpatch::kBoundTypeCount) o.bound_type = static_cast<cpatch::BoundType>((b >> 4) % 6);
+  // A quad bound needs a plane: keep the invalid combination for 1 in 8 inputs only.
+  if (o.bound_type == cpatch::BoundType::kConvexQuad && (a & 0xe0) != 0xe0) o.surface_type = cpatch::SurfaceType::kPlane;
   o.min_points = 6 + c % 8;
   o.max_points = o.min_points + in.range(0, 64);
   o.max_iterations = 1 + in.u8() % 40;
