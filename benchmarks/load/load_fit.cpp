@@ -53,7 +53,7 @@ Pool make_pool(int patches, int points_per_patch) {
   Pool pool;
   const SensorModel sensor = DisparityRangeError::kinect();
   for (int k = 0; k < patches; ++k) {
-    const double kx = -10.0 + 20.0 * (k % 17) / 16.0, ky = 25.0 * (k % 7) / 6.0;
+    const double kx = -10.0 + 20.0 * (k % 17) / 16.0, ky = 2.0 + 25.0 * (k % 7) / 6.0;  // ky != 0: a canonical paraboloid
     const Mat3d R = so3_exp(Vec3d(0.3 * std::sin(k), 0.3 * std::cos(1.7 * k), 0.1 * k)) * Mat3d(Vec3d(-1, 1, -1).asDiagonal());
     const Patchd patch(Surface<double>::paraboloid(std::min(kx, ky), std::max(kx, ky)), Bound<double>::ellipse(0.05, 0.04),
                        RigidTransformd{R, Vec3d(0.2 * std::sin(0.3 * k), 0.15 * std::cos(0.2 * k), 0.8 + 0.01 * (k % 80))});
