@@ -8,6 +8,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libpng-dev
   doxygen
+  clang libclang-rt-14-dev  # .ci/sanitize.sh: libFuzzer (-fsanitize=fuzzer) and clang's ASan/UBSan runtimes
 )
 missing=()
 for p in "${packages[@]}"; do
