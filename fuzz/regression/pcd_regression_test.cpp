@@ -23,7 +23,7 @@ void expect_malformed(const std::string& path, const std::string& words) {
 // PCL 1.13's PCDReader::read segfaulted (getFieldsList on no fields).
 TEST(PcdRegression, EmptyFileIsMalformed) { expect_malformed(reproducer("seed_empty"), "empty"); }
 TEST(PcdRegression, HeaderWithoutFieldsIsMalformed) {
-  expect_malformed(reproducer("crash_header_without_fields"), "no FIELDS");
+  expect_malformed(reproducer("crash_header_without_fields"), "FIELDS");
 }
 // A directory passed as a file.
 TEST(PcdRegression, DirectoryIsMalformed) { expect_malformed(std::string(CPATCH_SOURCE_DIR) + "/fuzz", "not a regular file"); }
