@@ -199,10 +199,12 @@ FitResult<S> failure(FitStatus status, std::string message, int used, int skippe
 /// Whether fitted curvatures respect a forced type's invariant.
 template <typename S>
 bool curvatures_fit_type(SurfaceType type, S kx, S ky) {
+  // Signs compared directly: kx * ky underflows to 0 for tiny float curvatures.
+  const bool curved = kx != S(0) && ky != S(0) && std::isfinite(kx) && std::isfinite(ky);
   switch (type) {
     case SurfaceType::kPlane: return true;
-    case SurfaceType::kEllipticParaboloid: return kx * ky > S(0);
-    case SurfaceType::kHyperbolicParaboloid: return kx * ky < S(0);
+    case SurfaceType::kEllipticParaboloid: return curved && (kx > S(0)) == (ky > S(0));
+    case SurfaceType::kHyperbolicParaboloid: return curved && (kx > S(0)) != (ky > S(0));
     default: return ky != S(0) && std::isfinite(ky);
   }
 }

@@ -33,7 +33,8 @@ SurfaceType decide_surface_type(S kx, S ky, S radius, S tolerance, const Vec2<S>
   if ((small(kx) && small(ky)) || noise_only) return SurfaceType::kPlane;
   if (small(kx)) return SurfaceType::kCylindricParaboloid;
   if (small(kx - ky)) return SurfaceType::kCircularParaboloid;
-  return kx * ky > S(0) ? SurfaceType::kEllipticParaboloid : SurfaceType::kHyperbolicParaboloid;
+  // Signs compared directly (kx * ky can underflow in float); both are nonzero here.
+  return (kx > S(0)) == (ky > S(0)) ? SurfaceType::kEllipticParaboloid : SurfaceType::kHyperbolicParaboloid;
 }
 
 }  // namespace cpatch
