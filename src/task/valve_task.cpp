@@ -95,9 +95,11 @@ int seed_count(const ValveTaskOptions& o, const ValveDetection& d) {
   return static_cast<int>(valve_seed_count(d.ring.radius, o.hand_half_size_m, o.seed_oversampling));
 }
 
-RefineContext<double> context_for(const ValveDetection& d, const KinematicChain& robot) {
+RefineContext<double> context_for(const ValveTaskOptions& o, const ValveDetection& d, const KinematicChain& robot) {
   RefineContext<double> ctx;
   ctx.object = ObjectModel<double>::circle(d.ring.centre, d.ring.normal, d.ring.radius);
+  ctx.approach = o.approach;
+  ctx.sensor = o.sensor;
   ctx.robot = &robot;
   return ctx;
 }
@@ -172,7 +174,7 @@ struct ValveTask::Buffers {
     ValveGraspPipeline pipeline = o.pipeline;
     pipeline.stage<CurvatureStage>().options.hand_half_size_m = o.hand_half_size_m;
     pipeline.stage<ReachabilityStage>().options.turn_deg = o.turn_deg;
-    run_timed(pipeline, context_for(v.detection, robot), v, out);
+    run_timed(pipeline, context_for(o, v.detection, robot), v, out);
     fill_status(v);
     for (std::size_t k = 0; k < set.candidates.size(); ++k) {
       const Candidate<double>& c = set.candidates[k];
@@ -203,7 +205,8 @@ struct ValveTask::Buffers {
       Candidate<double>& c = set.candidates[static_cast<std::size_t>(k)];
       c.seed = k;
       c.patch = baseline_pose(v.detection.ring, 2.0 * kPi<double> * k / n, o.hand_half_size_m);
-      c.T_sensor_hand = c.patch.pose();
+      c.T_sensor_grasp = c.patch.pose();
+      c.T_sensor_hand = c.T_sensor_grasp;
       c.fit.status = FitStatus::kConverged;
     }
     timer.stop();
@@ -211,7 +214,7 @@ struct ValveTask::Buffers {
     pipeline.stage<ReachabilityStage>() = o.pipeline.stage<ReachabilityStage>();
     pipeline.stage<ReachabilityStage>().options.turn_deg = o.turn_deg;
     pipeline.stage<MinTorqueStage>() = o.pipeline.stage<MinTorqueStage>();
-    run_timed(pipeline, context_for(v.detection, robot), v, out);
+    run_timed(pipeline, context_for(o, v.detection, robot), v, out);
     fill_status(v);
     for (std::size_t k = 0; k < set.candidates.size(); ++k) {
       v.patches[k].patch = set.candidates[k].patch;

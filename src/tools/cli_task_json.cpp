@@ -254,6 +254,9 @@ void declare_valve_task_options(ArgParser& args, bool with_robot) {
                 "robot base in the sensor frame [m, rad] (default: coman's head sensor; panda/iiwa 0.9 m below)");
   }
   args.option("seeds", "N", "seeds per ring (default: Eq. 2, n = 1.2 x 2 pi R / 2 r), in [1, 1000]")
+      .option("approach", "object_axis|viewpoint",
+              "what the hand's z axis follows: the valve's axis (face-on) or, as in the paper, the sensor",
+              "object_axis")
       .option("baseline", "", "the paper's baseline: grasp on the detected circle, no patches");
 }
 
@@ -263,6 +266,12 @@ ValveTaskOptions task_options_from_args(const ArgParser& args) {
   o.turn_deg = args.get_double("turn-deg", -360, 360);
   if (args.has("seeds")) o.seeds_per_ring = args.get_int("seeds", 1, 1000);
   o.baseline = args.has("baseline");
+  const std::string approach = args.get("approach");
+  if (approach == "viewpoint") {
+    o.approach = Approach::kFromViewpoint;
+  } else if (approach != "object_axis") {
+    throw UsageError("unknown --approach '" + approach + "' (expected object_axis or viewpoint)");
+  }
   return o;
 }
 

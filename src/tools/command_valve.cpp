@@ -25,7 +25,7 @@ namespace {
 int run_valve(int argc, char** argv) {
   ArgParser args("valve", std::string("valve CLOUD.pcd --out RESULT.json [--hand-radius R] [--turn-deg PHI] "
                                       "[--robot NAME|URDF] [--base-pose x,y,z,roll,pitch,yaw] [--png OVERLAY.png] [--ply SCENE.ply] "
-                                      "[--seeds N] [--baseline]\n") +
+                                      "[--seeds N] [--approach object_axis|viewpoint] [--baseline]\n") +
                               kSchema);
   args.positional("CLOUD.pcd", "organized point cloud (sensor frame)", true);
   args.option("out", "RESULT.json", "where to write the result (required)")

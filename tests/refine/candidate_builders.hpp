@@ -31,6 +31,7 @@ inline Candidate<double> candidate(const Patchd& patch, int seed = 0) {
   Candidate<double> c;
   c.seed = seed;
   c.patch = patch;
+  c.T_sensor_grasp = patch.pose();
   c.T_sensor_hand = patch.pose();
   c.fit.status = FitStatus::kConverged;
   c.fit.points_used = 100;
@@ -53,6 +54,21 @@ inline Patchd ring_patch(const ObjectModel<double>& object, double theta, double
   const Vec3d p = object.centre + *object.radius * radial + height * a;
   const Surface<double> s = kx == 0.0 && ky == 0.0 ? Surface<double>::plane() : Surface<double>::paraboloid(kx, ky);
   return Patchd(s, Bound<double>::ellipse(0.03, 0.02), {frame_zy(a, -radial), p});
+}
+
+/// A patch on a torus ring of `object` (ring radius R = object.radius) with
+/// tube radius `tube`, at angle `theta` about the axis and `phi` around the
+/// tube (0: its front line, positive: toward the outside of the ring): the
+/// tube's normal there as z, its cross-section direction as y (pointing
+/// toward the inside), ky = -1 / tube.
+inline Patchd tube_patch(const ObjectModel<double>& object, double theta, double phi, double tube = 0.02) {
+  const Vec3d a = *object.axis;
+  const Vec3d u = a.unitOrthogonal(), w = a.cross(u);
+  const Vec3d radial = std::cos(theta) * u + std::sin(theta) * w;
+  const Vec3d n = std::sin(phi) * radial + std::cos(phi) * a;
+  const Vec3d p = object.centre + *object.radius * radial + tube * n;
+  return Patchd(Surface<double>::paraboloid(0.0, -1.0 / tube), Bound<double>::ellipse(0.03, 0.02),
+                {frame_zy(n, -radial), p});
 }
 
 /// A set of candidates with seeds 0..n-1.

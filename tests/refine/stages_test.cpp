@@ -24,6 +24,7 @@ using testing::candidate;
 using testing::front_valve;
 using testing::ring_patch;
 using testing::set_of;
+using testing::tube_patch;
 
 constexpr double kDeg = kPi<double> / 180.0;
 
@@ -112,6 +113,48 @@ TEST(ValidationStage, LeavesDroppedCandidatesAlone) {
   EXPECT_EQ(set.candidates[0].reason, DropReason::kCustom);
   EXPECT_EQ(set.candidates[0].dropped_by, 7);
   EXPECT_EQ(set.reports[0].considered, 0);
+}
+
+/// valve_context() moved to `depth` metres in front of the sensor.
+RefineContext<double> valve_context_at(double depth) {
+  RefineContext<double> ctx = valve_context();
+  ctx.object.centre.z() = depth;
+  return ctx;
+}
+
+TEST(ValidationStage, ResidualLimitGrowsWithTheSensorNoise) {
+  // Kinect disparity noise: ~4 mm at 1 m, ~3.6 cm at 3 m along the ray; the
+  // patches face the sensor, so that is the noise along their normals.
+  const DisparityRangeError kinect = DisparityRangeError::kinect();
+  ASSERT_GT(2.5 * kinect.depth_sigma(3.0), 0.08);
+  ASSERT_LT(2.5 * kinect.depth_sigma(1.0), 0.01);
+  RefineContext<double> far = valve_context_at(3.0);
+  far.sensor = kinect;
+  CandidateSet<double> set = set_of({ring_patch(far.object, 0), ring_patch(far.object, 1)});
+  set.candidates[0].validation.residual = 0.03;
+  set.candidates[1].validation.residual = 0.1;
+  CandidateSet<double> fixed = set;
+  run_one(ValidationStage{}, set, far);
+  EXPECT_TRUE(set.candidates[0].kept());
+  EXPECT_EQ(set.candidates[1].reason, DropReason::kResidualTooLarge);
+
+  ValidationStage off;
+  off.options.max_residual_sigmas = 0;  // the fixed 1 cm limit
+  run_one(off, fixed, far);
+  EXPECT_EQ(fixed.candidates[0].reason, DropReason::kResidualTooLarge);
+
+  RefineContext<double> near = valve_context_at(1.0);
+  near.sensor = kinect;
+  CandidateSet<double> close = set_of({ring_patch(near.object, 0)});
+  close.candidates[0].validation.residual = 0.015;  // above both 1 cm and 2.5 sigma at 1 m
+  run_one(ValidationStage{}, close, near);
+  EXPECT_EQ(close.candidates[0].reason, DropReason::kResidualTooLarge);
+
+  RefineContext<double> no_sensor = valve_context_at(3.0);
+  CandidateSet<double> plain = set_of({ring_patch(no_sensor.object, 0)});
+  plain.candidates[0].validation.residual = 0.03;
+  run_one(ValidationStage{}, plain, no_sensor);
+  EXPECT_EQ(plain.candidates[0].reason, DropReason::kResidualTooLarge);
 }
 
 TEST(ValidationStage, OptionsNameTheField) {
@@ -214,6 +257,36 @@ TEST(GraspFrameStage, DropsAPatchOnTheAxis) {
   EXPECT_EQ(set.candidates[0].reason, DropReason::kNoCentreDirection);
 }
 
+TEST(GraspFrameStage, AlongTheObjectAxisTheHandFacesTheValve) {
+  RefineContext<double> ctx = valve_context();
+  ctx.approach = Approach::kAlongObjectAxis;
+  const Patchd p = tube_patch(ctx.object, 0.7, 40 * kDeg);  // normal 40 degrees off the axis
+  CandidateSet<double> set = set_of({p});
+  run_one(GraspFrameStage{}, set, ctx);
+  const Candidate<double>& c = set.candidates[0];
+  ASSERT_TRUE(c.kept()) << to_string(c.reason);
+  expect_same_geometry(p, c.patch);
+  EXPECT_NEAR(angle_between<double>(c.patch.normal(), p.normal()), 0.0, 1e-12);  // the patch itself is unchanged
+  const Mat3d& R = c.T_sensor_grasp.rotation;
+  EXPECT_LT((R.col(2) - *ctx.object.axis).norm(), 1e-12);
+  const Vec3d to_centre = vector_to_centre(ctx.object, p.center(), CentreDirection::kInPlane).normalized();
+  EXPECT_LT((R.col(1) - to_centre).norm(), 1e-12);
+  EXPECT_LT((R.transpose() * R - Mat3d::Identity()).norm(), 1e-12);
+  EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
+  EXPECT_LT((c.T_sensor_grasp.translation - p.center()).norm(), 1e-15);
+  EXPECT_LT((c.T_sensor_hand.translation - p.center()).norm(), 1e-15);
+}
+
+TEST(GraspFrameStage, FromTheViewpointTheGraspFrameIsThePatch) {
+  const RefineContext<double> ctx = valve_context();
+  CandidateSet<double> set = set_of({tube_patch(ctx.object, 0.7, 40 * kDeg)});
+  run_one(GraspFrameStage{}, set, ctx);
+  const Candidate<double>& c = set.candidates[0];
+  ASSERT_TRUE(c.kept());
+  EXPECT_LT((c.T_sensor_grasp.rotation - c.patch.pose().rotation).norm(), 1e-15);
+  EXPECT_LT((c.T_sensor_grasp.translation - c.patch.center()).norm(), 1e-15);
+}
+
 TEST(GraspFrameStage, OptionsNameTheField) {
   GraspFrameStageOptions o;
   o.centre_direction = static_cast<CentreDirection>(5);
@@ -276,6 +349,30 @@ TEST(OrientationStage, InPlaneAndDirectCentreDirections) {
   EXPECT_TRUE(a.candidates[0].kept());
   EXPECT_EQ(b.candidates[0].reason, DropReason::kCentreAngle);
   EXPECT_NEAR(b.candidates[0].drop_value, std::atan2(0.02, 0.12) / kDeg, 1e-9);
+}
+
+TEST(OrientationStage, AlongTheObjectAxisThePatchNormalIsJudgedAgainstTheAxis) {
+  // The sensor sees this valve 60 degrees off its axis: from the viewpoint a
+  // patch on the front line of the tube is 60 degrees off, along the axis 0.
+  RefineContext<double> ctx = valve_context();
+  ctx.viewpoint = ctx.object.centre + 1.0 * Vec3d(std::sin(60 * kDeg), 0.0, -std::cos(60 * kDeg));
+  ctx.approach = Approach::kAlongObjectAxis;
+  CandidateSet<double> set = set_of({tube_patch(ctx.object, 0.3, 0.0), tube_patch(ctx.object, 0.3, 20 * kDeg),
+                                     tube_patch(ctx.object, 0.3, -30 * kDeg)});
+  GraspFrameStage frame;
+  run_one(frame, set, ctx);
+  run_one(OrientationStage{}, set, ctx);
+  EXPECT_TRUE(set.candidates[0].kept()) << to_string(set.candidates[0].reason);
+  EXPECT_TRUE(set.candidates[1].kept()) << to_string(set.candidates[1].reason);
+  EXPECT_EQ(set.candidates[2].reason, DropReason::kNormalAngle);
+  EXPECT_NEAR(set.candidates[2].drop_value, 30.0, 1e-9);
+
+  RefineContext<double> paper = ctx;
+  paper.approach = Approach::kFromViewpoint;
+  CandidateSet<double> seen = set_of({tube_patch(ctx.object, 0.3, 0.0)});
+  run_one(frame, seen, paper);
+  run_one(OrientationStage{}, seen, paper);
+  EXPECT_EQ(seen.candidates[0].reason, DropReason::kNormalAngle);
 }
 
 TEST(OrientationStage, OptionsNameTheField) {
@@ -401,13 +498,13 @@ TEST(ReachabilityStage, KeepsAReachableGraspAndStoresTheSolutions) {
 TEST(ReachabilityStage, HandOffsetMovesTheIkTarget) {
   const RobotScene s = scene_at(reachable_q());
   ReachabilityStage stage;
-  stage.options.T_patch_hand = {Eigen::AngleAxisd(0.2, Vec3d::UnitZ()).toRotationMatrix(), Vec3d(0.0, -0.01, 0.02)};
+  stage.options.T_grasp_hand = {Eigen::AngleAxisd(0.2, Vec3d::UnitZ()).toRotationMatrix(), Vec3d(0.0, -0.01, 0.02)};
   stage.options.turn_deg = 0.0;
   CandidateSet<double> set = set_of({s.patch});
   run_one(stage, set, s.ctx);
   const Candidate<double>& c = set.candidates[0];
   ASSERT_TRUE(c.kept()) << to_string(c.reason);
-  const RigidTransformd expected = s.patch.pose() * stage.options.T_patch_hand;
+  const RigidTransformd expected = s.patch.pose() * stage.options.T_grasp_hand;
   EXPECT_LT((c.T_sensor_hand.translation - expected.translation).norm(), 1e-12);
   EXPECT_LT((tool_pose(coman(), c.q_grasp).translation - expected.translation).norm(), 1e-4);
 }
@@ -453,8 +550,8 @@ TEST(ReachabilityStage, OptionsNameTheField) {
   o.intermediate_poses = -1;
   EXPECT_NE(why_invalid(o).find("intermediate_poses = -1"), std::string::npos);
   o = {};
-  o.T_patch_hand.rotation(0, 0) = 2.0;
-  EXPECT_NE(why_invalid(o).find("T_patch_hand"), std::string::npos);
+  o.T_grasp_hand.rotation(0, 0) = 2.0;
+  EXPECT_NE(why_invalid(o).find("T_grasp_hand"), std::string::npos);
   o = {};
   o.ik.max_iterations = 0;
   EXPECT_NE(why_invalid(o).find("ReachabilityStageOptions.ik: IkOptions.max_iterations = 0"), std::string::npos);
@@ -626,6 +723,24 @@ TEST(ObjectUpdateStage, WithoutAnAxisTheDistanceIsEuclidean) {
   EXPECT_NEAR(*set.updated_object->radius, std::hypot(0.12, 0.02), 1e-12);
 }
 
+TEST(ObjectUpdateStage, TubeAxisRadiusHoldsAnywhereAroundTheTube) {
+  const RefineContext<double> ctx = valve_context(0.12);
+  ObjectUpdateStage tube;
+  tube.options.distance = RadiusDistance::kTubeAxis;
+  for (const double phi_deg : {-50.0, -20.0, 0.0, 35.0, 60.0}) {
+    CandidateSet<double> set = set_of({tube_patch(ctx.object, 1.1, phi_deg * kDeg, 0.02)});
+    CandidateSet<double> apex = set;
+    run_one(tube, set, ctx);
+    EXPECT_NEAR(*set.updated_object->radius, 0.12, 1e-12) << phi_deg;
+    run_one(ObjectUpdateStage{}, apex, ctx);  // kToAxis: the apex's own distance
+    EXPECT_NEAR(*apex.updated_object->radius, 0.12 + 0.02 * std::sin(phi_deg * kDeg), 1e-12) << phi_deg;
+  }
+  // A flat patch has no tube under it: the apex distance.
+  CandidateSet<double> flat = set_of({ring_patch(ctx.object, 0.5, 0.0, 0.0, 0.02)});
+  run_one(tube, flat, ctx);
+  EXPECT_NEAR(*flat.updated_object->radius, 0.12, 1e-12);
+}
+
 TEST(ObjectUpdateStage, OptionsNameTheField) {
   ObjectUpdateStageOptions o;
   o.distance = static_cast<RadiusDistance>(9);
@@ -664,6 +779,26 @@ TEST(RefineContext, ValidateChecksViewpointAndSeed) {
   ctx.viewpoint.y() = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(ctx.validate(&why));
   EXPECT_NE(why.find("viewpoint"), std::string::npos);
+}
+
+TEST(RefineContext, ValidateChecksApproachAndSensor) {
+  RefineContext<double> ctx = valve_context();
+  ctx.approach = Approach::kAlongObjectAxis;
+  std::string why;
+  EXPECT_TRUE(ctx.validate(&why)) << why;
+  ctx.object.axis.reset();
+  EXPECT_FALSE(ctx.validate(&why));
+  EXPECT_NE(why.find("approach = object_axis needs ObjectModel.axis"), std::string::npos) << why;
+  ctx = valve_context();
+  ctx.approach = static_cast<Approach>(7);
+  EXPECT_FALSE(ctx.validate(&why));
+  EXPECT_NE(why.find("RefineContext.approach = 7"), std::string::npos) << why;
+  ctx = valve_context();
+  ConstantRangeError bad;
+  bad.sigma = -1.0;
+  ctx.sensor = bad;
+  EXPECT_FALSE(ctx.validate(&why));
+  EXPECT_NE(why.find("RefineContext.sensor: ConstantRangeError"), std::string::npos) << why;
 }
 
 }  // namespace

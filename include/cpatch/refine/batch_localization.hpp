@@ -285,7 +285,8 @@ void make_candidates(const BatchLocalizationResult<S>& localization, CandidateSe
     c.validation = lp.validation;
     if (lp.fit.ok()) {
       c.patch = lp.fit.patch;
-      c.T_sensor_hand = c.patch.pose();
+      c.T_sensor_grasp = c.patch.pose();
+      c.T_sensor_hand = c.T_sensor_grasp;
     } else {
       c.reason = DropReason::kFitFailed;
       c.dropped_by = kDroppedBeforePipeline;

@@ -61,8 +61,13 @@ struct Candidate {
   /// force-ellipsoid volume here, user stages may write anything.
   double score = 0.0;
 
-  /// The hand pose the robot stages use: the patch pose, times the
-  /// hand-at-patch offset once ReachabilityStage has run.
+  /// The grasp frame (Step 8): z the direction the hand comes from, y toward
+  /// the object centre, origin where the palm goes. The patch pose until
+  /// GraspFrameStage sets it (under Approach::kFromViewpoint it stays the
+  /// patch pose, re-expressed by the patch's symmetries).
+  RigidTransform<S> T_sensor_grasp;
+  /// The hand pose the robot stages use: the grasp frame, times the
+  /// hand-at-grasp offset once ReachabilityStage has run.
   RigidTransform<S> T_sensor_hand;
   bool has_joint_solution = false;  ///< q_grasp / q_turned are set (ReachabilityStage)
   JointVector q_grasp;              ///< IK solution at the grasp pose

@@ -16,7 +16,7 @@ enum class DropReason : std::uint8_t {
   kResidualTooLarge,   ///< Step 9: RMS residual above the limit (value: residual [m])
   kCoverageTooLow,     ///< Step 9: boundary coverage below the limit (value: coverage)
   kNoCentreDirection,  ///< Step 8/10: the patch sits on the object's centre or axis: no "toward the centre"
-  kNormalAngle,        ///< Step 10: z axis too far from the ray to the sensor (value: angle [deg])
+  kNormalAngle,        ///< Step 10: patch normal too far from the approach direction (value: angle [deg])
   kCentreAngle,        ///< Step 10: y axis too far from the direction to the centre (value: angle [deg])
   kCurvatureTooHigh,   ///< Step 11: |kx| at least the hand's curvature (value: |kx| [1/m])
   kNotConvex,          ///< Step 11 option: not convex toward the hand across the fingers (value: ky [1/m])

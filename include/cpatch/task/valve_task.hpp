@@ -57,6 +57,14 @@ enum class SeedPlacement : int {
   kUniform = 1,
 };
 
+/// ValveGraspPipeline with the valve task's settings: Step 14 measures the
+/// radius at the tube's axis under the chosen patch (RadiusDistance::kTubeAxis).
+inline ValveGraspPipeline valve_task_pipeline() {
+  ValveGraspPipeline p;
+  p.stage<ObjectUpdateStage>().options.distance = RadiusDistance::kTubeAxis;
+  return p;
+}
+
 struct ValveTaskOptions {
   double hand_half_size_m = 0.04;  ///< r: patch (r-ball) radius and the hand's half-size [m], in (0, 0.5]
   double turn_deg = -20.0;         ///< the turn the arm must follow (Step 12) [deg], in [-360, 360]
@@ -68,10 +76,17 @@ struct ValveTaskOptions {
   int max_valves = 8;              ///< valves refined per frame (the most inliers first), in [1, 64]
   ClusterModelOptions detection;   ///< Method I
   BatchLocalizationOptions localization;  ///< Steps 7 and 9 (validation.neighbourhood_radius is set from r)
-  SensorModel sensor = DisparityRangeError::kinect();  ///< per-point covariances of the fit
+  /// Per-point covariances of the fit, and the noise Step 9's residual limit
+  /// grows with (ValidationStageOptions::max_residual_sigmas).
+  SensorModel sensor = DisparityRangeError::kinect();
+  /// What the hand's z axis follows (Steps 8 and 10): the valve's detected
+  /// axis, so that the hand meets the wheel face-on as a turn needs, or the
+  /// sensor as in the paper (right only when the sensor looks at the valve
+  /// nearly along its axis).
+  Approach approach = Approach::kAlongObjectAxis;
   /// Steps 8-14. curvature.hand_half_size_m and reachability.turn_deg are
   /// overwritten from hand_half_size_m and turn_deg at every run.
-  ValveGraspPipeline pipeline;
+  ValveGraspPipeline pipeline = valve_task_pipeline();
 
   bool validate(std::string* why = nullptr) const {
     auto fail = [&](const std::string& m) {
@@ -88,6 +103,8 @@ struct ValveTaskOptions {
       return fail("seeds_per_ring = " + std::to_string(seeds_per_ring) + ", expected in [0, 1000]");
     const int sp = static_cast<int>(seed_placement);
     if (sp < 0 || sp > 1) return fail("seed_placement = " + std::to_string(sp) + ", expected sectors or uniform");
+    const int ap = static_cast<int>(approach);
+    if (ap < 0 || ap > 1) return fail("approach = " + std::to_string(ap) + ", expected viewpoint or object_axis");
     if (max_valves < 1 || max_valves > 64)
       return fail("max_valves = " + std::to_string(max_valves) + ", expected in [1, 64]");
     std::string inner;

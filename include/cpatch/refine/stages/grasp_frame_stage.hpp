@@ -26,8 +26,16 @@
 ///
 /// The direction to the centre is projected onto the patch's tangent plane;
 /// a patch where that projection vanishes (its normal points at the centre,
-/// or it sits on the centre) is dropped with kNoCentreDirection. The stage
-/// also sets Candidate::T_sensor_hand to the new patch pose.
+/// or it sits on the centre) is dropped with kNoCentreDirection.
+///
+/// The grasp frame (Candidate::T_sensor_grasp, copied to T_sensor_hand)
+/// follows RefineContext::approach:
+/// - kFromViewpoint (the paper): the re-expressed patch pose itself;
+/// - kAlongObjectAxis: origin at the patch centre (where the palm goes),
+///   z along the object's axis, y the direction to the centre made
+///   perpendicular to z. For a valve this is the face-on hand a turn needs;
+///   the patch's own normal on a tube depends on where around the tube its
+///   points happened to fall (tens of degrees), the detected axis does not.
 
 #include <cmath>
 #include <string>
@@ -93,6 +101,21 @@ Patch<S> with_y_along(const Patch<S>& p, const Vec3<S>& y_dir) {
 struct GraspFrameStage {
   GraspFrameStageOptions options;
 
+  /// The kAlongObjectAxis frame at `origin`; false when the centre lies on
+  /// the approach line through it.
+  template <typename S>
+  bool axis_aligned_frame(const RefineContext<S>& context, Vec3<S> origin, RigidTransform<S>* T) const {
+    const Vec3<S> z = approach_direction(context, origin);
+    Vec3<S> y = vector_to_centre(context.object, origin, options.centre_direction);
+    y -= z.dot(y) * z;
+    const S n = y.norm();
+    if (!(n > S(1e-6))) return false;
+    y /= n;
+    T->rotation << y.cross(z), y, z;
+    T->translation = origin;
+    return true;
+  }
+
   const char* name() const { return "grasp_frame"; }
   bool validate(std::string* why) const { return options.validate(why); }
 
@@ -113,8 +136,14 @@ struct GraspFrameStage {
       } else if (p.pose().rotation.col(1).dot(d) < S(0)) {
         p = detail::half_turn_about_z(p);
       }
+      RigidTransform<S> grasp = p.pose();
+      if (context.approach == Approach::kAlongObjectAxis && !axis_aligned_frame(context, grasp.translation, &grasp)) {
+        set.drop(c, DropReason::kNoCentreDirection, 0.0);
+        return;
+      }
       c.patch = p;
-      c.T_sensor_hand = p.pose();
+      c.T_sensor_grasp = grasp;
+      c.T_sensor_hand = grasp;
     });
   }
 };

@@ -87,10 +87,7 @@ struct MinTorqueStage {
 
   template <typename S>
   bool check_context(const RefineContext<S>& context, std::string* why) const {
-    if (context.robot == nullptr) {
-      if (why) *why = "needs RefineContext.robot";
-      return false;
-    }
+    if (!require_robot(context, why)) return false;
     if (options.score == TorqueScore::kTangentialForce && !context.object.axis) {
       if (why) *why = "score = tangential_force needs ObjectModel.axis";
       return false;

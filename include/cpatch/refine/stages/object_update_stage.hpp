@@ -20,7 +20,16 @@
 /// - kEuclidean: the 3-D distance, the paper's literal wording. For that
 ///   apex it is sqrt(R^2 + r^2) (r the tube radius), about 1.4 % above R
 ///   for a 2 cm tube on a 12 cm ring.
-/// Neither is the outer radius R + r the paper measured its ground truth
+/// - kTubeAxis: from the axis of the tube under the patch, i.e. kToAxis of
+///   the patch's centre of tight curvature p + n / ky (n the normal, ky the
+///   tighter principal curvature, negative for a tube bulging toward n).
+///   Wherever around the tube the patch's points fell, that point lies on
+///   the ring's centre circle, so this is R without kToAxis's assumption
+///   that the apex sits on the tube's front line (off by up to the tube
+///   radius when it does not). Its error is that of 1/ky along n. Meant for
+///   rings, rims and handles; on a flat or nearly flat patch (|ky| below
+///   1 / (10 * the distance to the axis)) it falls back to kToAxis.
+/// None is the outer radius R + r the paper measured its ground truth
 /// against ("from the valve centre to the outer part of the ring").
 
 #include <cmath>
@@ -31,14 +40,24 @@
 
 namespace cpatch {
 
-enum class RadiusDistance : int { kToAxis = 0, kEuclidean = 1 };
-inline constexpr const char* kRadiusDistanceNames[] = {"to_axis", "euclidean"};
+enum class RadiusDistance : int { kToAxis = 0, kEuclidean = 1, kTubeAxis = 2 };
+inline constexpr const char* kRadiusDistanceNames[] = {"to_axis", "euclidean", "tube_axis"};
 
-/// The distance of `p` from the object under `mode` [m].
+/// The distance of point `p` from the object under kToAxis or kEuclidean [m].
 template <typename S>
 S object_radius_at(const ObjectModel<S>& object, const Vec3<S>& p, RadiusDistance mode) {
-  const CentreDirection d = mode == RadiusDistance::kToAxis ? CentreDirection::kInPlane : CentreDirection::kDirect;
+  const CentreDirection d = mode == RadiusDistance::kEuclidean ? CentreDirection::kDirect : CentreDirection::kInPlane;
   return vector_to_centre(object, p, d).norm();
+}
+
+/// The object's radius measured at `patch` under `mode` [m].
+template <typename S>
+S object_radius_at(const ObjectModel<S>& object, const Patch<S>& patch, RadiusDistance mode) {
+  const S at_apex = object_radius_at(object, patch.center(), mode);
+  if (mode != RadiusDistance::kTubeAxis) return at_apex;
+  const S ky = patch.surface().ky();
+  if (!(std::abs(ky) * S(10) * at_apex > S(1))) return at_apex;
+  return object_radius_at(object, Vec3<S>(patch.center() + patch.normal() / ky), RadiusDistance::kToAxis);
 }
 
 struct ObjectUpdateStageOptions {
@@ -46,8 +65,9 @@ struct ObjectUpdateStageOptions {
 
   bool validate(std::string* why = nullptr) const {
     const int d = static_cast<int>(distance);
-    if (d < 0 || d > 1) {
-      if (why) *why = "ObjectUpdateStageOptions.distance = " + std::to_string(d) + ", expected to_axis or euclidean";
+    if (d < 0 || d > 2) {
+      if (why)
+        *why = "ObjectUpdateStageOptions.distance = " + std::to_string(d) + ", expected to_axis, euclidean or tube_axis";
       return false;
     }
     return true;
@@ -69,7 +89,7 @@ struct ObjectUpdateStage {
     const Candidate<S>* best = set.best();
     if (best == nullptr) return;
     ObjectModel<S> updated = context.object;
-    updated.radius = object_radius_at(context.object, best->patch.center(), options.distance);
+    updated.radius = object_radius_at(context.object, best->patch, options.distance);
     set.updated_object = updated;
   }
 };

@@ -5,11 +5,14 @@
 /// angle (25 degrees in the paper): the hand then faces the object along the
 /// line of sight and its fingers point to the centre of the valve.
 ///
-/// - z test: the angle between the patch z axis and the vector from the
-///   patch centre to the viewpoint must be at most max_z_angle_deg (phi_z);
-/// - y test: the angle between the patch y axis and the vector from the
-///   patch centre to the object centre (CentreDirection: in the object's
-///   plane by default, or the direct vector) at most max_y_angle_deg (phi_y).
+/// - z test: the angle between the patch normal (its z axis) and the
+///   direction the hand comes from (RefineContext::approach: toward the
+///   viewpoint, or along the object's axis) must be at most max_z_angle_deg
+///   (phi_z): the palm meets the surface face-on;
+/// - y test: the angle between the grasp frame's y axis (the patch's, under
+///   the paper's approach) and the vector from the patch centre to the
+///   object centre (CentreDirection: in the object's plane by default, or
+///   the direct vector) at most max_y_angle_deg (phi_y).
 /// Run it after GraspFrameStage, which puts z toward the sensor and y toward
 /// the centre as far as the patch's symmetries allow.
 
@@ -60,8 +63,8 @@ struct OrientationStage {
   void apply(CandidateSet<S>& set, const RefineContext<S>& context) const {
     const double to_deg = 180.0 / kPi<double>;
     set.for_each_kept([&](Candidate<S>& c) {
-      const Mat3<S>& R = c.patch.pose().rotation;
-      const double z_angle = to_deg * double(angle_between<S>(R.col(2), context.viewpoint - c.patch.center()));
+      const Vec3<S> approach = approach_direction(context, c.patch.center());
+      const double z_angle = to_deg * double(angle_between<S>(c.patch.normal(), approach));
       if (!(z_angle <= options.max_z_angle_deg)) {
         set.drop(c, DropReason::kNormalAngle, z_angle);
         return;
@@ -71,7 +74,7 @@ struct OrientationStage {
         set.drop(c, DropReason::kNoCentreDirection, double(d.norm()));
         return;
       }
-      const double y_angle = to_deg * double(angle_between<S>(R.col(1), d));
+      const double y_angle = to_deg * double(angle_between<S>(c.T_sensor_grasp.rotation.col(1), d));
       if (!(y_angle <= options.max_y_angle_deg)) set.drop(c, DropReason::kCentreAngle, y_angle);
     });
   }

@@ -5,10 +5,10 @@
 /// both within the joint limits (robot/inverse_kinematics.hpp).
 ///
 /// For each kept candidate:
-/// - the hand pose is T_sensor_hand = T_sensor_patch * T_patch_hand (the
-///   patch in the grasp frame, GraspFrameStage; T_patch_hand places the hand
-///   frame relative to the patch, identity when the tool frame is the palm
-///   centre with z out of the back of the hand, as in the COMAN-like model);
+/// - the hand pose is T_sensor_hand = T_sensor_grasp * T_grasp_hand (the
+///   grasp frame of GraspFrameStage; T_grasp_hand places the hand frame
+///   relative to it, identity when the tool frame is the palm centre with z
+///   out of the back of the hand, as in the COMAN-like model);
 /// - IK for that pose, warm-started from the previous candidate's solution;
 ///   failure drops with kGraspUnreachable (value: the position error [m]);
 /// - the turned pose T_turn(a) * T_sensor_hand, with T_turn(a) the rotation
@@ -49,8 +49,8 @@ struct ReachabilityStageOptions {
   double turn_deg = -20.0;
   /// Poses checked strictly between the grasp and the end of the turn, in [0, 32].
   int intermediate_poses = 0;
-  /// The hand frame in the patch (grasp) frame.
-  RigidTransformd T_patch_hand;
+  /// The hand frame in the grasp frame (Candidate::T_sensor_grasp).
+  RigidTransformd T_grasp_hand;
   IkOptions ik;
 
   bool validate(std::string* why = nullptr) const {
@@ -65,8 +65,8 @@ struct ReachabilityStageOptions {
     if (!(std::isfinite(turn_deg) && std::abs(turn_deg) <= 360.0)) return fail("turn_deg", turn_deg, "in [-360, 360]");
     if (intermediate_poses < 0 || intermediate_poses > 32)
       return fail("intermediate_poses", intermediate_poses, "in [0, 32]");
-    if (!detail::proper_pose(T_patch_hand))
-      return fail("T_patch_hand", T_patch_hand.translation.norm(), "a finite rigid transform (|R^T R - I| <= 1e-6)");
+    if (!detail::proper_pose(T_grasp_hand))
+      return fail("T_grasp_hand", T_grasp_hand.translation.norm(), "a finite rigid transform (|R^T R - I| <= 1e-6)");
     std::string inner;
     if (!ik.validate(&inner)) {
       if (why) *why = "ReachabilityStageOptions.ik: " + inner;
@@ -129,10 +129,7 @@ struct ReachabilityStage {
 
   template <typename S>
   bool check_context(const RefineContext<S>& context, std::string* why) const {
-    if (context.robot == nullptr) {
-      if (why) *why = "needs RefineContext.robot";
-      return false;
-    }
+    if (!require_robot(context, why)) return false;
     if (options.turn_deg != 0.0 && !context.object.axis) {
       if (why) *why = "a turn (turn_deg != 0) needs ObjectModel.axis";
       return false;
@@ -148,7 +145,7 @@ struct ReachabilityStage {
     JointVector q = context.initial_q.size() == robot.dof() ? context.initial_q : robot.mid_configuration();
     for (const int i : order) {
       Candidate<S>& c = set.candidates[static_cast<std::size_t>(i)];
-      const RigidTransformd T_hand = detail::to_double_pose(c.patch.pose()) * options.T_patch_hand;
+      const RigidTransformd T_hand = detail::to_double_pose(c.T_sensor_grasp) * options.T_grasp_hand;
       c.T_sensor_hand = T_hand.template cast<S>();
       const IkResult grasp = solve_ik(robot, T_hand, q, options.ik);
       if (!grasp.ok()) {
