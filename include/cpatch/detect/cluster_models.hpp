@@ -66,6 +66,7 @@ struct ClusterModelOptions {
   double max_hole_ratio = 1.0;          ///< a ring's hole is emptier than its ring band (ring_validation.hpp) ...
   double min_see_through = 0.1;         ///< ... and shows this fraction of pixels behind the ring (the wall through the spokes)
   double see_through_sigmas = 1.5;      ///< "behind" is more than a + this many depth sigmas behind the ring's plane
+  double early_see_through_fraction = 0.5;  ///< a first guess must show this fraction of min_see_through to be fitted, [0, 1]
   double min_coverage = 0.55;
   double min_partial_coverage = 0.25;   ///< arcs with this coverage are completed from nearby clusters (occluded rings)
   std::size_t min_ring_points = 40;
@@ -102,6 +103,8 @@ struct ClusterModelOptions {
     if (!(max_hole_ratio >= 0)) return fail("max_hole_ratio = " + std::to_string(max_hole_ratio) + ", expected >= 0");
     if (!(min_see_through >= 0 && min_see_through <= 1))
       return fail("min_see_through = " + std::to_string(min_see_through) + ", expected in [0, 1]");
+    if (!(early_see_through_fraction >= 0 && early_see_through_fraction <= 1))
+      return fail("early_see_through_fraction = " + std::to_string(early_see_through_fraction) + ", expected in [0, 1]");
     if (!(see_through_sigmas >= 0)) return fail("see_through_sigmas = " + std::to_string(see_through_sigmas) + ", expected >= 0");
     if (!(min_coverage >= 0 && min_coverage <= 1))
       return fail("min_coverage = " + std::to_string(min_coverage) + ", expected in [0, 1]");

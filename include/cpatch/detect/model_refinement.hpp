@@ -134,8 +134,11 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
       cost += loss_cost(o.loss, u, o.huber_sigmas);
       if (jtj) {
         const double w = loss_weight(o.loss, u, o.huber_sigmas) / (sigma * sigma);
-        jtj->template selfadjointView<Eigen::Lower>().rankUpdate(J.transpose(), w);
-        jtr->noalias() += w * r * J.transpose();
+        // A fixed-size outer product: Eigen's selfadjoint rankUpdate takes
+        // a generic path for these sizes and was a fifth of Method I's time.
+        const Eigen::Matrix<double, N, 1> wj = w * J.transpose();
+        jtj->noalias() += wj * J;
+        jtr->noalias() += r * wj;
       }
     }
     return cost;
@@ -143,7 +146,6 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
   MatN jtj;
   VecN jtr;
   double cost = cost_of(*prob, &jtj, &jtr);
-  jtj.template triangularView<Eigen::StrictlyUpper>() = jtj.transpose();
   double lambda = 1e-3;
   for (rep.iterations = 0; rep.iterations < o.max_iterations; ++rep.iterations) {
     MatN a = jtj;
@@ -160,7 +162,6 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
       *prob = trial;
       cost = trial_cost;
       jtj = tj;
-      jtj.template triangularView<Eigen::StrictlyUpper>() = jtj.transpose();
       jtr = tr;
       lambda = std::max(lambda * 0.1, 1e-9);
       if (small) {

@@ -112,6 +112,8 @@ inline double plane_contact(const ClusterModelsWorkspace& ws) {
   return ring ? double(touching) / double(ring) : 0.0;
 }
 
+constexpr double kSeeThroughSamples = 1024;
+
 /// Of the valid pixels whose ray crosses the ring's hole (inside R - a -
 /// margin on the ring's plane), the fraction that see a surface more than
 /// `behind` behind the ring's plane: a valve's hole shows the wall through
@@ -122,9 +124,13 @@ inline double see_through(const OrganizedView& view, const PinholeIntrinsics& k,
   const double hole = c.radius - ring.tube_radius - tol.margin;
   if (!(hole > 0)) return 0.0;
   const PixelWindow w = projected_ball_window(k, c.centre.cast<float>(), float(hole));
+  // A regular lattice of at most about kSeeThroughSamples pixels: a fraction
+  // needs no more, and a large ring close up spans 10^5 pixels.
+  const double area = double(w.u1 - w.u0 + 1) * double(w.v1 - w.v0 + 1);
+  const int step = std::max(1, int(std::ceil(std::sqrt(area / kSeeThroughSamples))));
   std::size_t behind = 0, seen = 0;
-  for (int v = w.v0; v <= w.v1; ++v) {
-    for (int u = w.u0; u <= w.u1; ++u) {
+  for (int v = w.v0; v <= w.v1; v += step) {
+    for (int u = w.u0; u <= w.u1; u += step) {
       const Vec3d ray((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
       const double den = c.normal.dot(ray);
       if (std::abs(den) < 1e-9) continue;
@@ -137,6 +143,12 @@ inline double see_through(const OrganizedView& view, const PinholeIntrinsics& k,
     }
   }
   return seen ? double(behind) / double(seen) : 0.0;
+}
+
+/// How far behind the ring's plane a surface seen through the hole must lie
+/// to count as seen through: a tube radius plus see_through_sigmas depth sigmas.
+inline double see_through_depth(const ClusterModelOptions& o, const RingFit& ring, double z) {
+  return ring.tube_radius + o.see_through_sigmas * o.refinement.axial_sigma_per_m2 * z * z;
 }
 
 /// Sectors without ring points where the ring's front would be hidden: the
@@ -177,7 +189,7 @@ inline bool complete_ring(const ClusterModelOptions& o, std::uint32_t cluster, d
   RingStatistics stats = ring_statistics(ws->expanded, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px), ws->flags.data());
   stats.plane_contact = plane_contact(*ws);
   stats.see_through = see_through(*ws->view, ws->intrinsics, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px),
-                                  ring.tube_radius + o.see_through_sigmas * o.refinement.axial_sigma_per_m2 * z * z);
+                                  see_through_depth(o, ring, z));
   stats.occluded_sectors = occluded_sectors(*ws->view, ws->intrinsics, ring, stats,
                                             0.02 + o.noise_sigmas * o.refinement.axial_sigma_per_m2 * z * z);
   if (stats.occluded_sectors < 36) stats.coverage = covered_sectors(stats) / double(36 - stats.occluded_sectors);
@@ -232,9 +244,16 @@ inline bool search_ring(const OrganizedView& view, const GridClusters& clusters,
   // Cheap evidence first, on the guess, then fits on a third of the points:
   // most hypotheses die before any least squares.
   auto hopeful = [&](const RingFit& r) {
-    const RingStatistics s = ring_statistics(ws->points, r, ring_tolerances(o, z, r.tube_radius, ws->focal_px));
-    return s.ring_points >= o.min_ring_points && s.coverage >= o.min_partial_coverage &&
-           s.density >= 0.5 * o.min_ring_density;
+    const RingTolerances tol = ring_tolerances(o, z, r.tube_radius, ws->focal_px);
+    const RingStatistics s = ring_statistics(ws->points, r, tol);
+    if (!(s.ring_points >= o.min_ring_points && s.coverage >= o.min_partial_coverage &&
+          s.density >= 0.5 * o.min_ring_density)) {
+      return false;
+    }
+    // The see-through test reads only the pixels of the hole: it is cheap,
+    // and it rejects spheres, boxes, gauges and pipe arcs before any fit.
+    return see_through(*ws->view, ws->intrinsics, r, tol, see_through_depth(o, r, z)) >=
+           o.early_see_through_fraction * o.min_see_through;
   };
   ClusterModelOptions quick = o;  // the cluster-level test needs a fair fit, not the final one
   quick.refinement.max_iterations = std::min(o.refinement.max_iterations, 8);
