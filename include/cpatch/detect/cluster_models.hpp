@@ -60,7 +60,10 @@ struct ClusterModelOptions {
   double min_tube_radius = 0.004;       ///< tube radius a range [m]
   double max_tube_radius = 0.035;
   double noise_sigmas = 2.5;            ///< inlier tolerances in sensor standard deviations (> 0)
-  RefinementOptions refinement;         ///< LM settings and the sensor noise constants
+  /// LM settings and the sensor noise constants. Stops at a relative cost
+  /// decrease of 1e-4: on a few hundred points that moves the parameters by
+  /// about a hundredth of a noise sigma, and 1e-6 took twice the iterations.
+  RefinementOptions refinement{20, RobustLoss::kHuber, 2.0, 0.004, 0.0006, 1e-4};
   RansacOptions circle_ransac{1.0, 300, 0.99, 250, 10, 0.3, 0.0, 1};  ///< threshold in units of the tolerance; span set from max_radius
   double min_inlier_fraction = 0.65;    ///< ring tests (ring_validation.hpp)
   double max_hole_ratio = 1.0;          ///< a ring's hole is emptier than its ring band (ring_validation.hpp) ...
@@ -74,6 +77,7 @@ struct ClusterModelOptions {
   double max_plane_contact = 1.0;       ///< ring points next to removed-plane pixels, at most, [0, 1]
   int max_circles_per_cluster = 4;      ///< ring searches per cluster, [1, 32]
   std::size_t max_fit_points = 600;     ///< the torus fit uses at most this many points (>= 50)
+  std::size_t max_search_points = 2000; ///< ring searches and other models see a random subset of about this many of a cluster's points (0 = all, else >= 200); the final ring test sees all
 
   bool fit_other_models = true;         ///< plane / sphere / cylinder for clusters without a ring
   double min_model_fraction = 0.7;      ///< inlier fraction a plane, sphere or cylinder needs, (0, 1]
@@ -115,6 +119,8 @@ struct ClusterModelOptions {
       return fail("min_ring_density = " + std::to_string(min_ring_density) + ", expected in [0, 1]");
     if (max_circles_per_cluster < 1 || max_circles_per_cluster > 32)
       return fail("max_circles_per_cluster = " + std::to_string(max_circles_per_cluster) + ", expected in [1, 32]");
+    if (max_search_points != 0 && max_search_points < 200)
+      return fail("max_search_points = " + std::to_string(max_search_points) + ", expected 0 or >= 200");
     if (max_fit_points < 50) return fail("max_fit_points = " + std::to_string(max_fit_points) + ", expected >= 50");
     if (!(min_model_fraction > 0 && min_model_fraction <= 1))
       return fail("min_model_fraction = " + std::to_string(min_model_fraction) + ", expected in (0, 1]");
@@ -233,6 +239,7 @@ struct ClusterModelsWorkspace {
   std::vector<Vec3f> points, subset, normals, fit, expanded;
   std::vector<std::uint32_t> grid, inliers, expanded_grid;
   std::vector<Vec3f> box_lo, box_hi;  ///< per cluster bounding boxes
+  double point_scale = 1.0;           ///< cluster points per point of ws->points (a subset of a large cluster)
   double focal_px = 525.0;            ///< of the current frame
   PinholeIntrinsics intrinsics;       ///< of the current frame (given or estimated)
   const OrganizedView* view = nullptr;  ///< the current frame

@@ -72,6 +72,21 @@ struct RefinementReport {
 
 namespace detail {
 
+/// atan2(y, x) in [-pi, pi] to within 1e-5 rad (octant reduction and a
+/// minimax polynomial): the 10 degree sectors of the ring tests need far
+/// less, and std::atan2 was a tenth of Method I's time (ring_statistics,
+/// lateral_tube_radius).
+inline double fast_atan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double hi = std::max(ax, ay), lo = std::min(ax, ay);
+  if (hi == 0) return 0.0;
+  const double t = lo / hi, t2 = t * t;
+  double r = t * (0.99997726 + t2 * (-0.33262347 + t2 * (0.19354346 + t2 * (-0.11643287 + t2 * (0.05265332 + t2 * -0.01172120)))));
+  if (ay > ax) r = 0.5 * kPi<double> - r;
+  if (x < 0) r = kPi<double> - r;
+  return y < 0 ? -r : r;
+}
+
 /// Two unit vectors completing n to an orthonormal basis.
 inline void tangent_basis(const Vec3d& n, Vec3d* t1, Vec3d* t2) {
   const Vec3d h = std::abs(n.x()) < 0.9 ? Vec3d::UnitX() : Vec3d::UnitY();
@@ -309,7 +324,7 @@ inline double lateral_tube_radius(Span<const Vec3f> points, const Circle3d& circ
     const double an = across.norm();
     if (!(an > 0.5)) continue;  // the tube runs within 30 deg of the ray here: no clean silhouette
     const double e = (p - nearest).dot(across / an);
-    const double ang = std::atan2(q.dot(t2), q.dot(t1)) + kPi<double>;
+    const double ang = detail::fast_atan2(q.dot(t2), q.dot(t1)) + kPi<double>;
     const int k = std::min(kSectors - 1, int(ang / (2 * kPi<double>) * kSectors));
     sum[k] += e;
     sum2[k] += e * e;

@@ -85,21 +85,6 @@ inline double torus_residual(const RingFit& ring, const Vec3d& p) { return ring.
 /// entries) receives 1 for ring points, 2 for the other points of the region
 /// from slab_height behind to a ring radius in front (spokes, hub, knobs:
 /// what a detection claims), 0 else.
-namespace detail {
-/// atan2(y, x) in [-pi, pi] to within 1e-5 rad (octant reduction and a
-/// minimax polynomial): the 10 degree sectors of the ring tests need far
-/// less, and std::atan2 was a tenth of Method I's time.
-inline double fast_atan2(double y, double x) {
-  const double ax = std::abs(x), ay = std::abs(y);
-  const double hi = std::max(ax, ay), lo = std::min(ax, ay);
-  if (hi == 0) return 0.0;
-  const double t = lo / hi, t2 = t * t;
-  double r = t * (0.99997726 + t2 * (-0.33262347 + t2 * (0.19354346 + t2 * (-0.11643287 + t2 * (0.05265332 + t2 * -0.01172120)))));
-  if (ay > ax) r = 0.5 * kPi<double> - r;
-  if (x < 0) r = kPi<double> - r;
-  return y < 0 ? -r : r;
-}
-}  // namespace detail
 
 inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& ring, const RingTolerances& tol,
                                       std::uint8_t* is_ring = nullptr) {

@@ -9,16 +9,41 @@
 namespace cpatch {
 namespace detail {
 
-/// The unclaimed points of cluster k into ws->points / ws->grid.
+/// The unclaimed points of cluster k into ws->points / ws->grid: all of
+/// them when at most `limit` (0: no limit), else a random subset of about
+/// `limit` (deterministic from `seed`). ws->point_scale receives the
+/// unclaimed count over the kept count, by which the ring tests scale their
+/// point counts.
 inline void gather_cluster(const OrganizedView& view, const GridClusters& clusters, std::size_t k,
-                           ClusterModelsWorkspace* ws) {
+                           ClusterModelsWorkspace* ws, std::size_t limit = 0, std::uint64_t seed = 1) {
   ws->points.clear();
   ws->grid.clear();
+  std::size_t unclaimed = 0;
+  for (std::uint32_t i : clusters.cluster(k)) unclaimed += !ws->claimed.empty() && ws->claimed[i] ? 0 : 1;
+  const bool all = limit == 0 || unclaimed <= limit;
+  // Keep a point when a 32-bit draw falls below limit / unclaimed of 2^32.
+  const auto keep_below = all ? 0 : std::uint64_t((double(limit) / double(unclaimed)) * 4294967296.0);
+  SplitMix64 rng(seed);
   for (std::uint32_t i : clusters.cluster(k)) {
     if (!ws->claimed.empty() && ws->claimed[i]) continue;
+    if (!all && (rng.next() >> 32) >= keep_below) continue;
     ws->points.emplace_back(view.point(i));
     ws->grid.push_back(i);
   }
+  ws->point_scale = ws->points.empty() ? 1.0 : double(unclaimed) / double(ws->points.size());
+}
+
+/// Ring statistics measured on a subset standing for `scale` times as many
+/// points: the counts scaled up (fractions and ratios are unchanged).
+inline RingStatistics scale_counts(RingStatistics s, double scale) {
+  if (scale == 1.0) return s;
+  auto up = [scale](std::size_t n) { return std::size_t(std::lround(double(n) * scale)); };
+  s.slab_points = up(s.slab_points);
+  s.ring_points = up(s.ring_points);
+  s.hole_points = up(s.hole_points);
+  for (auto& n : s.sectors) n = std::uint32_t(up(n));
+  s.density *= scale;
+  return s;
 }
 
 inline void cluster_boxes(const OrganizedView& view, const GridClusters& clusters, ClusterModelsWorkspace* ws) {
@@ -76,7 +101,7 @@ inline void gather_slab(const OrganizedView& view, const GridClusters& clusters,
 /// against the centre's position along the axis. False when too few ring
 /// points remain.
 inline bool polish_ring(Span<const Vec3f> pts, ClusterModelOptions o, double z, std::uint64_t seed,
-                        std::size_t limit, int passes, ClusterModelsWorkspace* ws, RingFit* ring) {
+                        std::size_t limit, int passes, ClusterModelsWorkspace* ws, RingFit* ring, double scale = 1.0) {
   for (int pass = 0; pass < passes; ++pass) {
     ws->flags.resize(pts.size());
     ring_statistics(pts, *ring, ring_tolerances(o, z, ring->tube_radius, ws->focal_px), ws->flags.data());
@@ -84,7 +109,7 @@ inline bool polish_ring(Span<const Vec3f> pts, ClusterModelOptions o, double z, 
     for (std::size_t i = 0; i < pts.size(); ++i) {
       if (ws->flags[i] == 1) ws->fit.push_back(pts[i]);
     }
-    if (ws->fit.size() < o.min_ring_points) return false;
+    if (double(ws->fit.size()) * scale < double(o.min_ring_points)) return false;
     const double a = std::clamp(ring->tube_radius, o.min_tube_radius, o.max_tube_radius);
     *ring = fit_torus_subset(ws->fit, ring->circle, a, o, limit, false, &ws->subset, seed + std::uint64_t(pass));
   }
@@ -245,7 +270,7 @@ inline bool search_ring(const OrganizedView& view, const GridClusters& clusters,
   // most hypotheses die before any least squares.
   auto hopeful = [&](const RingFit& r) {
     const RingTolerances tol = ring_tolerances(o, z, r.tube_radius, ws->focal_px);
-    const RingStatistics s = ring_statistics(ws->points, r, tol);
+    const RingStatistics s = scale_counts(ring_statistics(ws->points, r, tol), ws->point_scale);
     if (!(s.ring_points >= o.min_ring_points && s.coverage >= o.min_partial_coverage &&
           s.density >= 0.5 * o.min_ring_density)) {
       return false;
@@ -258,8 +283,10 @@ inline bool search_ring(const OrganizedView& view, const GridClusters& clusters,
   ClusterModelOptions quick = o;  // the cluster-level test needs a fair fit, not the final one
   quick.refinement.max_iterations = std::min(o.refinement.max_iterations, 8);
   if (initial_ring(ws->fit, o, &ring) && hopeful(ring) &&
-      polish_ring(ws->points, quick, z, ro.seed + 3, std::max<std::size_t>(50, o.max_fit_points / 4), 1, ws, &ring)) {
-    const RingStatistics stats = ring_statistics(ws->points, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px));
+      polish_ring(ws->points, quick, z, ro.seed + 3, std::max<std::size_t>(50, o.max_fit_points / 4), 1, ws, &ring,
+                  ws->point_scale)) {
+    const RingStatistics stats = scale_counts(
+        ring_statistics(ws->points, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px)), ws->point_scale);
     const bool promising = ring_passes(o, ring, stats, o.min_partial_coverage);
     if (ws->candidates) ws->candidates->push_back({cluster, false, promising, ring, stats});
     if (promising) {
@@ -370,9 +397,10 @@ inline ClusterModel fit_other_models(const OrganizedView& view, const ClusterMod
     if (auto* sp = std::get_if<Sphere3d>(&best.shape)) *sp = refine_sphere(in, *sp, o.refinement);
     if (auto* cy = std::get_if<Cylinder3d>(&best.shape)) *cy = refine_cylinder(in, *cy, o.refinement);
   }
-  best.inliers = 0;
-  for (const Vec3f& p : ws->points) best.inliers += dist(p.cast<double>()) <= thr ? 1 : 0;
-  best.inlier_fraction = double(best.inliers) / double(ws->points.size());
+  std::size_t on = 0;
+  for (const Vec3f& p : ws->points) on += dist(p.cast<double>()) <= thr ? 1 : 0;
+  best.inlier_fraction = double(on) / double(ws->points.size());
+  best.inliers = std::size_t(std::lround(double(on) * ws->point_scale));  // of a subset: an estimate for the cluster
   return best;
 }
 
@@ -437,7 +465,7 @@ inline void cluster_model(const OrganizedView& view, const ClusterModelOptions& 
     model.inlier_fraction = double(v.inliers.size()) / double(out->clusters.cluster_size(k));
     model.first_valve = int(before);
   } else if (options.fit_other_models) {
-    gather_cluster(view, out->clusters, k, ws);
+    gather_cluster(view, out->clusters, k, ws, options.max_search_points, options.circle_ransac.seed + 15485867u * k);
     if (ws->points.size() >= 10) model = fit_other_models(view, options, static_cast<std::uint32_t>(k), ws);
   }
 }
@@ -457,11 +485,11 @@ inline void cluster_models_fit(const OrganizedView& view, const ClusterModelOpti
   cluster_models_intrinsics(view, ws);
   for (std::size_t k = 0; k < out->clusters.size(); ++k) {
     const auto cluster = static_cast<std::uint32_t>(k);
-    gather_cluster(view, out->clusters, k, ws);
+    gather_cluster(view, out->clusters, k, ws, options.max_search_points, options.circle_ransac.seed + 15485863u * k);
     const std::size_t before = out->valves.size();
     int misses = 0;  // two searches in a row without a valve end the cluster
     for (int attempt = 0; attempt < options.max_circles_per_cluster && misses < 2 &&
-                          ws->points.size() >= options.min_ring_points;
+                          double(ws->points.size()) * ws->point_scale >= double(options.min_ring_points);
          ++attempt) {
       misses = search_ring(view, out->clusters, options, cluster, attempt, ws, &out->valves) ? 0 : misses + 1;
     }
