@@ -53,6 +53,9 @@ struct ClusterModelOptions {
   int max_planes = 4;                   ///< dominant planes removed before clustering, [0, 8]
   double min_plane_fraction = 0.01;     ///< a plane must hold this fraction of the valid points, (0, 1]
   DominantPlaneOptions plane{0.01f, 0.012f, 4, 1000, 300, 0.999, 3, 1000, 1};  ///< band: 3 sigma of Kinect depth noise
+  double plane_keep_sigmas = 1.5;       ///< a band point is "in front" beyond this many depth sigmas (remove_planes), >= 0
+  double plane_keep_fraction = 0.5;     ///< band points whose window is mostly "in front" stay; 1 = off, [0, 1]
+  int plane_keep_window = 2;            ///< half size of that window [px], [0, 8]; 0 = off
   GridClusteringOptions clustering{0.01f, 0.012f, 4, 40, 0};
 
   double min_radius = 0.03;             ///< ring radius R range [m]
@@ -92,6 +95,11 @@ struct ClusterModelOptions {
     if (!(min_plane_fraction > 0 && min_plane_fraction <= 1))
       return fail("min_plane_fraction = " + std::to_string(min_plane_fraction) + ", expected in (0, 1]");
     if (!plane.validate(&inner)) return fail("plane: " + inner);
+    if (!(plane_keep_sigmas >= 0)) return fail("plane_keep_sigmas = " + std::to_string(plane_keep_sigmas) + ", expected >= 0");
+    if (!(plane_keep_fraction >= 0 && plane_keep_fraction <= 1))
+      return fail("plane_keep_fraction = " + std::to_string(plane_keep_fraction) + ", expected in [0, 1]");
+    if (plane_keep_window < 0 || plane_keep_window > 8)
+      return fail("plane_keep_window = " + std::to_string(plane_keep_window) + ", expected in [0, 8]");
     if (!clustering.validate(&inner)) return fail("clustering: " + inner);
     if (!(min_radius > 0 && max_radius > min_radius))
       return fail("min_radius = " + std::to_string(min_radius) + ", max_radius = " + std::to_string(max_radius) +
@@ -238,6 +246,8 @@ struct ClusterModelsWorkspace {
   std::size_t width = 0;
   std::vector<Vec3f> points, subset, normals, fit, expanded;
   std::vector<std::uint32_t> grid, inliers, expanded_grid;
+  std::vector<std::uint8_t> keep_valid;                 ///< plane removal: valid pixels
+  std::vector<std::uint16_t> front_rows, valid_rows;    ///< plane removal: row prefix sums
   std::vector<Vec3f> box_lo, box_hi;  ///< per cluster bounding boxes
   double point_scale = 1.0;           ///< cluster points per point of ws->points (a subset of a large cluster)
   double focal_px = 525.0;            ///< of the current frame
@@ -247,14 +257,44 @@ struct ClusterModelsWorkspace {
 
 namespace detail {
 
+/// Counts of `flag` over the (2 half + 1)^2 window around every pixel
+/// are read from per-row prefix sums: `rows` gets (width + 1) x height.
+inline void row_prefix_sums(const std::vector<std::uint8_t>& flag, int width, int height, std::vector<std::uint16_t>* rows) {
+  rows->assign(std::size_t(width + 1) * std::size_t(height), 0);
+  for (int v = 0; v < height; ++v) {
+    std::uint16_t* r = rows->data() + std::size_t(v) * std::size_t(width + 1);
+    const std::uint8_t* f = flag.data() + std::size_t(v) * std::size_t(width);
+    for (int u = 0; u < width; ++u) r[u + 1] = std::uint16_t(r[u] + f[u]);
+  }
+}
+
+inline int window_count(const std::vector<std::uint16_t>& rows, int width, int height, int u, int v, int half) {
+  const int u0 = std::max(0, u - half), u1 = std::min(width - 1, u + half);
+  int n = 0;
+  for (int y = std::max(0, v - half); y <= std::min(height - 1, v + half); ++y) {
+    const std::uint16_t* r = rows.data() + std::size_t(y) * std::size_t(width + 1);
+    n += int(r[u1 + 1]) - int(r[u0]);
+  }
+  return n;
+}
+
 /// Step 1: removes up to max_planes dominant planes from `mask`. Only
 /// background planes go: a plane with more than a tenth of its inlier count
 /// of points clearly behind it (the front plane of a large ring seen close
 /// up, with the wall behind) is kept for the clusters and only excluded from
 /// the further plane search (`search`).
+///
+/// Far away the plane's band (3 depth sigmas) is as deep as a valve's
+/// stand-off from its wall (10 cm at 2.8 m): the back of the ring lies in
+/// it. So a band point in front of the plane stays when most of the valid
+/// pixels of its window lie more than plane_keep_sigmas depth sigmas in
+/// front: the wall's own noise does that for about 7 % of its pixels,
+/// independently, the back of a ring for most of them together.
 inline void remove_planes(const OrganizedView& view, const ClusterModelOptions& o, std::size_t valid,
-                          std::vector<std::uint8_t>* mask, std::vector<std::uint8_t>* search, std::vector<Plane3d>* planes) {
+                          std::vector<std::uint8_t>* mask, std::vector<std::uint8_t>* search, std::vector<Plane3d>* planes,
+                          ClusterModelsWorkspace* ws) {
   *search = *mask;
+  const int w = view.width(), h = view.height(), half = o.plane_keep_window;
   for (int k = 0; k < o.max_planes; ++k) {
     const DominantPlaneResult pl = find_dominant_plane(view, o.plane, *search);
     if (!pl.ok() || double(pl.inliers) < o.min_plane_fraction * double(valid)) break;
@@ -267,12 +307,34 @@ inline void remove_planes(const OrganizedView& view, const ClusterModelOptions& 
     }
     const bool background = double(behind) <= 0.1 * double(pl.inliers);
     if (background) planes->push_back(pl.plane);
+    const bool rescue = background && o.plane_keep_fraction < 1 && half > 0;
+    if (rescue) {
+      const float ks = float(o.plane_keep_sigmas * o.refinement.axial_sigma_per_m2);
+      ws->flags.assign(view.size(), 0);
+      ws->keep_valid.assign(view.size(), 0);
+      for (std::size_t i = 0; i < view.size(); ++i) {
+        if (!view.is_valid(i)) continue;
+        const Vec3f p = view.point(i);
+        ws->keep_valid[i] = 1;
+        ws->flags[i] = n.dot(p) + d > ks * p.z() * p.z() ? 1 : 0;
+      }
+      row_prefix_sums(ws->flags, w, h, &ws->front_rows);
+      row_prefix_sums(ws->keep_valid, w, h, &ws->valid_rows);
+    }
     for (std::size_t i = 0; i < view.size(); ++i) {
       if (!(*search)[i]) continue;
       const Vec3f p = view.point(i);
-      if (std::abs(n.dot(p) + d) > o.plane.band(p.z())) continue;
+      const float e = n.dot(p) + d;
+      if (std::abs(e) > o.plane.band(p.z())) continue;
       (*search)[i] = 0;
-      if (background) (*mask)[i] = 0;
+      if (!background) continue;
+      if (rescue && ws->flags[i]) {
+        const Pixel px = view.pixel(i);
+        const int front = window_count(ws->front_rows, w, h, px.u, px.v, half);
+        const int seen = window_count(ws->valid_rows, w, h, px.u, px.v, half);
+        if (double(front) > o.plane_keep_fraction * double(seen)) continue;  // part of something in front
+      }
+      (*mask)[i] = 0;
     }
   }
 }

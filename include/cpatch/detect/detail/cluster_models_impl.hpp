@@ -434,7 +434,7 @@ inline bool cluster_models_planes(const OrganizedView& view, const ClusterModelO
     valid += ws->mask[i];
   }
   if (valid == 0) return fail(DetectStatus::kNoValidPoints, "the cloud has no valid points");
-  remove_planes(view, options, valid, &ws->mask, &ws->plane_search, &out->planes);
+  remove_planes(view, options, valid, &ws->mask, &ws->plane_search, &out->planes, ws);
   return true;
 }
 
