@@ -66,7 +66,7 @@ struct ClusterModelOptions {
   /// LM settings and the sensor noise constants. Stops at a relative cost
   /// decrease of 1e-4: on a few hundred points that moves the parameters by
   /// about a hundredth of a noise sigma, and 1e-6 took twice the iterations.
-  RefinementOptions refinement{20, RobustLoss::kHuber, 2.0, 0.004, 0.0006, 1e-4};
+  RefinementOptions refinement{20, RobustLoss::kHuber, 2.0, 0.004, 0.0006, 1e-4, true};
   RansacOptions circle_ransac{1.0, 300, 0.99, 250, 10, 0.3, 0.0, 1};  ///< threshold in units of the tolerance; span set from max_radius
   double min_inlier_fraction = 0.65;    ///< ring tests (ring_validation.hpp)
   double max_hole_ratio = 1.0;          ///< a ring's hole is emptier than its ring band (ring_validation.hpp) ...

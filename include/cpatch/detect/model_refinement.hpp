@@ -40,6 +40,13 @@ struct RefinementOptions {
   double axial_sigma_per_m2 = 0.004;  ///< depth noise sigma_a = this * z^2 [1/m] (> 0)
   double lateral_sigma_per_m = 0.0006;  ///< lateral noise sigma_l = this * z [m/m] (> 0)
   double relative_tolerance = 1e-6;   ///< stop when the cost decreases by less than this fraction
+  /// Torus fits see only the tube's half facing the sensor (a range image):
+  /// a point farther from the sensor than the centre circle is measured to
+  /// the front surface, residual -(s + a), not to the back one. With depth
+  /// noise near the tube radius (Kinect beyond 2 m) the closed torus folds
+  /// the far noise back onto the surface and pulls the centre 1-2 cm
+  /// toward the sensor.
+  bool visible_tube_half = false;
 
   bool validate(std::string* why = nullptr) const {
     auto fail = [&](const std::string& m) {
@@ -112,7 +119,7 @@ inline double loss_cost(RobustLoss loss, double u, double k) {
 /// the point gradient g.
 template <int N>
 double torus_residual(const Vec3d& p, const Vec3d& c, const Vec3d& n, const Vec3d& t1, const Vec3d& t2, double R,
-                      double a, Eigen::Matrix<double, 1, N>* J, Vec3d* g) {
+                      double a, Eigen::Matrix<double, 1, N>* J, Vec3d* g, bool visible_half = false) {
   const Vec3d d = p - c;
   const double h = n.dot(d);
   const Vec3d q = d - h * n;
@@ -120,13 +127,16 @@ double torus_residual(const Vec3d& p, const Vec3d& c, const Vec3d& n, const Vec3
   const double e = rho - R;
   const double s = std::max(std::sqrt(h * h + e * e), 1e-12);
   *g = (h * n + (e / rho) * q) / s;
-  const double tilt = h * R / (rho * s);
-  J->template head<3>() = -g->transpose();
+  // Beyond the centre circle as seen from the sensor: signed distance -s.
+  const double sign = visible_half && g->dot(p) > 0 ? -1.0 : 1.0;
+  const double tilt = sign * h * R / (rho * s);
+  J->template head<3>() = -sign * g->transpose();
   (*J)(3) = tilt * d.dot(t1);
   (*J)(4) = tilt * d.dot(t2);
-  (*J)(5) = -e / s;
+  (*J)(5) = -sign * e / s;
   if constexpr (N == 7) (*J)(6) = -1.0;
-  return s - a;
+  *g *= sign;
+  return sign * s - a;
 }
 
 /// Levenberg-Marquardt over a problem with a fixed parameter count N:
@@ -207,9 +217,10 @@ struct TorusProblem {
   Span<const Vec3f> pts;
   Vec3d c, n, t1, t2;
   double R, a;
+  bool visible_half = false;
   Vec3d point(std::size_t i) const { return pts[i].cast<double>(); }
   double eval(std::size_t i, Eigen::Matrix<double, 1, N>* J, Vec3d* g) const {
-    return torus_residual<N>(point(i), c, n, t1, t2, R, a, J, g);
+    return torus_residual<N>(point(i), c, n, t1, t2, R, a, J, g, visible_half);
   }
   void apply(const Eigen::Matrix<double, N, 1>& d) {
     c += d.template head<3>();
@@ -278,7 +289,8 @@ struct RingFit {
 /// returned normal keeps the initial normal's side.
 inline RingFit refine_torus(Span<const Vec3f> points, const Circle3d& initial, double tube_radius,
                             const RefinementOptions& o = {}) {
-  detail::TorusProblem<7> pr{points, initial.centre, initial.normal.normalized(), {}, {}, initial.radius, tube_radius};
+  detail::TorusProblem<7> pr{points, initial.centre, initial.normal.normalized(), {}, {}, initial.radius, tube_radius,
+                             o.visible_tube_half};
   detail::tangent_basis(pr.n, &pr.t1, &pr.t2);
   RingFit fit;
   fit.report = detail::levenberg_marquardt<7>(&pr, points.size(), o);
@@ -290,7 +302,8 @@ inline RingFit refine_torus(Span<const Vec3f> points, const Circle3d& initial, d
 /// Refines a torus with the tube radius held at `tube_radius` (6 parameters).
 inline RingFit refine_torus_fixed_tube(Span<const Vec3f> points, const Circle3d& initial, double tube_radius,
                                        const RefinementOptions& o = {}) {
-  detail::TorusProblem<6> pr{points, initial.centre, initial.normal.normalized(), {}, {}, initial.radius, tube_radius};
+  detail::TorusProblem<6> pr{points, initial.centre, initial.normal.normalized(), {}, {}, initial.radius, tube_radius,
+                             o.visible_tube_half};
   detail::tangent_basis(pr.n, &pr.t1, &pr.t2);
   RingFit fit;
   fit.report = detail::levenberg_marquardt<6>(&pr, points.size(), o);
