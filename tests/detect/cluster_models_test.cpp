@@ -79,6 +79,109 @@ TEST(ClusterModels, SmallRingsAndOtherModels) {
   EXPECT_TRUE(sphere);
 }
 
+// Beyond 2.5 m the wall's band (3 depth sigmas + 1 cm) is deeper than the
+// valve's 10 cm stand-off: without the window test the back half of the
+// ring went with the wall and the valve was lost.
+TEST(ClusterModels, PlaneRemovalKeepsTheBackOfAFarRing) {
+  const WallScene w = valve_wall(2.8, 0.12, 0.02, 7);
+  auto kept_ring_fraction = [&](const ClusterModelOptions& o) {
+    ClusterModelsWorkspace ws;
+    ClusterModelsResult out;
+    EXPECT_TRUE(detail::cluster_models_planes(OrganizedView::of(w.cloud), o, &ws, &out));
+    std::size_t ring = 0, kept = 0;
+    for (std::size_t i = 0; i < w.cloud.size(); ++i) {
+      if (w.cloud.labels[i] != 20 || !w.cloud.points[i].allFinite()) continue;
+      ++ring;
+      kept += ws.mask[i];
+    }
+    return ring ? double(kept) / double(ring) : 0.0;
+  };
+  ClusterModelOptions off;
+  off.plane_keep_fraction = 1.0;
+  const double with = kept_ring_fraction(ClusterModelOptions{}), without = kept_ring_fraction(off);
+  // Measured: 0.97 kept with the window test, 0.75 without (the ring's back).
+  EXPECT_GT(with, 0.9);
+  EXPECT_GT(with, without + 0.1);
+}
+
+TEST(ClusterModels, FarValveIsFound) {
+  for (std::uint64_t seed : {7u, 8u, 9u, 10u}) {
+    const WallScene w = valve_wall(2.8, 0.12, 0.02, seed);
+    const ClusterModelsResult r = detect_cluster_models(OrganizedView::of(w.cloud));
+    ASSERT_TRUE(r.ok()) << r.message;
+    ASSERT_EQ(r.valves.size(), 1u) << seed;
+    // Depth noise is 1.6 cm per point at 2.8 m, about 1000 ring points.
+    // Measured over these seeds: centre 3.5-12.1 mm, axis 0.7-2.6 deg.
+    EXPECT_LT((r.valves[0].ring.centre - w.valve_centre).norm(), 0.02) << seed;
+    EXPECT_LT(angle_deg(r.valves[0].ring.normal, w.valve_normal), 4.0) << seed;
+    EXPECT_NEAR(r.valves[0].ring.radius, 0.12, 0.012) << seed;
+  }
+}
+
+// Valve-sized spheres and boxes on a wall: round, but no hole to see the
+// wall through (the see-through test rejects them before any fit).
+TEST(ClusterModels, SpheresAndBoxesAreNotValves) {
+  for (double z : {1.2, 2.0, 2.8}) {
+    Scene s;
+    const Vec3d wall_n = Vec3d(0.15, -0.1, -1).normalized();
+    const Vec3d wall_p(0, 0, z);
+    s.plane(wall_p, wall_n, 1);
+    s.sphere(wall_p + Vec3d(-0.12 * z, 0, 0) + 0.09 * wall_n, 0.08, 30);
+    s.sphere(wall_p + Vec3d(0.1 * z, 0.1 * z, 0) + 0.14 * wall_n, 0.13, 31);
+    s.box(wall_p + Vec3d(0.15 * z, -0.12 * z, 0) + 0.05 * wall_n, testing::frame_with_z(wall_n), {0.09, 0.09, 0.04}, 40);
+    const OrganizedCloud c = s.render(NoiseModel{0.002, 0.01, 0.005, 6.0, 11});
+    const ClusterModelsResult r = detect_cluster_models(OrganizedView::of(c));
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_TRUE(r.valves.empty()) << "z " << z << ": " << r.valves.size() << " valves, first R "
+                                  << (r.valves.empty() ? 0.0 : r.valves[0].ring.radius);
+  }
+}
+
+TEST(ClusterModels, SubsetSearchesMatchFullSearches) {
+  // A large close valve: its cluster far exceeds max_search_points, and the
+  // subset search must find the same ring as the search on all points.
+  const WallScene w = valve_wall(0.8, 0.12, 0.02, 3);
+  ClusterModelOptions all;
+  all.max_search_points = 0;
+  const ClusterModelsResult a = detect_cluster_models(OrganizedView::of(w.cloud), all);
+  const ClusterModelsResult b = detect_cluster_models(OrganizedView::of(w.cloud));
+  ASSERT_EQ(a.valves.size(), 1u);
+  ASSERT_EQ(b.valves.size(), 1u);
+  ASSERT_GT(b.clusters.cluster_size(b.valves[0].cluster), 4 * ClusterModelOptions{}.max_search_points);
+  // Both end in the same full-resolution final fit: within a millimetre.
+  EXPECT_LT((a.valves[0].ring.centre - b.valves[0].ring.centre).norm(), 0.001);
+  // Deterministic: the same frame twice gives the same ring.
+  const ClusterModelsResult c = detect_cluster_models(OrganizedView::of(w.cloud));
+  ASSERT_EQ(c.valves.size(), 1u);
+  EXPECT_EQ(c.valves[0].ring.centre, b.valves[0].ring.centre);
+}
+
+TEST(ClusterModels, NewOptionsAreValidated) {
+  std::string why;
+  ClusterModelOptions o;
+  o.early_see_through_fraction = 1.5;
+  EXPECT_FALSE(o.validate(&why));
+  EXPECT_NE(why.find("early_see_through_fraction"), std::string::npos);
+  o = {};
+  o.plane_keep_fraction = -0.1;
+  EXPECT_FALSE(o.validate(&why));
+  EXPECT_NE(why.find("plane_keep_fraction"), std::string::npos);
+  o = {};
+  o.plane_keep_window = 9;
+  EXPECT_FALSE(o.validate(&why));
+  EXPECT_NE(why.find("plane_keep_window"), std::string::npos);
+  o = {};
+  o.plane_keep_sigmas = -1;
+  EXPECT_FALSE(o.validate(&why));
+  EXPECT_NE(why.find("plane_keep_sigmas"), std::string::npos);
+  o = {};
+  o.max_search_points = 50;
+  EXPECT_FALSE(o.validate(&why));
+  EXPECT_NE(why.find("max_search_points"), std::string::npos);
+  o.max_search_points = 0;  // all points
+  EXPECT_TRUE(o.validate(&why)) << why;
+}
+
 TEST(ClusterModels, BadInput) {
   OrganizedCloud nan_cloud(640, 480);
   EXPECT_EQ(detect_cluster_models(OrganizedView::of(nan_cloud)).status, DetectStatus::kNoValidPoints);

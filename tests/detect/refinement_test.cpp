@@ -26,6 +26,33 @@ std::vector<Vec3f> torus_points(const Circle3d& truth, double tube, double sigma
   return pts;
 }
 
+// Depth noise near the tube radius (sigma 1.6 cm, a = 2 cm: Kinect-class
+// at 2.5 m): the closed torus folds the noise behind the tube onto its back
+// surface and moves the centre toward the sensor; the visible-half model
+// does not.
+TEST(RefineTorus, VisibleHalfRemovesTheFoldingBiasOfFarNoise) {
+  const Circle3d truth{Vec3d(0.05, -0.02, 2.5), Vec3d(0.15, 0.1, -1).normalized(), 0.12};
+  const double tube = 0.02;
+  RefinementOptions closed;
+  closed.axial_sigma_per_m2 = 0.0025;  // as rendered
+  RefinementOptions half = closed;
+  half.visible_tube_half = true;
+  double bias_closed = 0, bias_half = 0;
+  const int trials = 6;
+  for (int t = 0; t < trials; ++t) {
+    const auto pts = torus_points(truth, tube, 0.0025, 11 + std::uint64_t(t));
+    ASSERT_GT(pts.size(), 300u);
+    const RingFit a = refine_torus(pts, truth, tube, closed);
+    const RingFit b = refine_torus(pts, truth, tube, half);
+    bias_closed += (a.circle.centre - truth.centre).dot(truth.normal) / trials;
+    bias_half += (b.circle.centre - truth.centre).dot(truth.normal) / trials;
+  }
+  // Measured: 9.9 mm toward the sensor closed, 1.1 mm as the visible half.
+  EXPECT_GT(bias_closed, 0.006);
+  EXPECT_LT(std::abs(bias_half), 0.3 * bias_closed);
+  EXPECT_LT(std::abs(bias_half), 0.003);
+}
+
 // The visible front of a ring tube: a circle fitted to it sits toward the
 // sensor; the torus fit recovers the centre circle of the tube.
 TEST(RefineTorus, RemovesTheTubeOffsetOfTheVisibleFront) {
