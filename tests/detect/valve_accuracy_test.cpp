@@ -1,8 +1,8 @@
 // Method I accuracy on simulated valve walls (valve_evaluation.hpp has the
 // data sets and the matching rule). The bounds are what the detector
 // achieves today, with a margin of about one frame: they guard against
-// regressions; the targets (recall >= 99 %, <= 2 % false) are not
-// met yet at the far end of the range, see the comments.
+// regressions; the recall target (>= 99 %) is not met yet by one
+// thick small valve, see the comments.
 #include <gtest/gtest.h>
 
 #include "detect/valve_evaluation.hpp"
@@ -31,18 +31,20 @@ TEST(ValveAccuracy, ExperimentSetFiftyFrames) {
     testing::score_valves(f, r, &s);
   }
   EXPECT_EQ(s.valves, 50u);
-  // Measured: 42 of 50 found; 7 of the 8 misses are beyond 2.5 m (depth
-  // noise there is 2-2.5 cm, about a tube radius), the 8th a thick 5.5 cm
-  // ring seen at 60 degrees, whose own tube hides its hole.
-  EXPECT_GE(s.found, 41u) << misses(s);
+  // Measured: 46 of 50 found (42 before the plane removal kept the back of
+  // far rings). The misses: the thick 5.5 cm ring whose hub and tube fill
+  // its hole (3 frames, 1.4-2.6 m: no see-through) and a 7.4 cm ring at
+  // 3.0 m.
+  EXPECT_GE(s.found, 45u) << misses(s);
   // Measured: no false detection and no duplicate on the 50 frames.
   EXPECT_LE(s.false_detections, 1u) << misses(s);
   EXPECT_LE(s.duplicates, 1u) << misses(s);
-  // Measured medians: centre 3.7 mm (after the torus fit moved the circle
-  // from the tube's front to its centre circle), axis 0.48 deg, R 1.3 mm.
-  EXPECT_LE(ValveScore::median(s.centre_error_m), 0.005);
-  EXPECT_LE(ValveScore::median(s.axis_error_deg), 0.7);
-  EXPECT_LE(ValveScore::median(s.radius_error_m), 0.002);
+  // Measured medians: centre 2.5 mm (the torus fit of the tube's visible
+  // half; the closed torus gave 3.7 mm on the 42 near valves and 5.6 mm on
+  // all 47), axis 0.42 deg, R 0.6 mm.
+  EXPECT_LE(ValveScore::median(s.centre_error_m), 0.0035);
+  EXPECT_LE(ValveScore::median(s.axis_error_deg), 0.6);
+  EXPECT_LE(ValveScore::median(s.radius_error_m), 0.001);
 }
 
 TEST(ValveAccuracy, PlantWallsWithDistractors) {
@@ -57,17 +59,16 @@ TEST(ValveAccuracy, PlantWallsWithDistractors) {
     testing::score_valves(f, r, &s);
   }
   EXPECT_EQ(s.valves, 20u);
-  // Measured: 19 of 20 found (the miss: a ring cut by a bar, whose arc
-  // gave an off-centre circle, counted as a duplicate); of 23 detections 2
-  // are false (two arcs on one pipe run: the weak spot against the 2 %
-  // target) and 2 duplicates (a second circle on a found ring).
+  // Measured: 19 of 20 found (the miss: a ring cut by a bar, plant wall
+  // 6); 19 detections, none false (was 2 of 23: arcs on a pipe run, now
+  // rejected by the see-through test on the first guess), no duplicate.
   EXPECT_GE(s.found, 18u) << misses(s);
-  EXPECT_LE(s.false_detections, 3u) << misses(s);
-  EXPECT_LE(s.duplicates, 3u) << misses(s);
-  // Measured medians: centre 2.9 mm, axis 0.55 deg, R 1.3 mm.
-  EXPECT_LE(ValveScore::median(s.centre_error_m), 0.004);
+  EXPECT_LE(s.false_detections, 1u) << misses(s);
+  EXPECT_LE(s.duplicates, 1u) << misses(s);
+  // Measured medians: centre 2.1 mm, axis 0.60 deg, R 1.0 mm.
+  EXPECT_LE(ValveScore::median(s.centre_error_m), 0.003);
   EXPECT_LE(ValveScore::median(s.axis_error_deg), 0.8);
-  EXPECT_LE(ValveScore::median(s.radius_error_m), 0.002);
+  EXPECT_LE(ValveScore::median(s.radius_error_m), 0.0015);
 }
 
 }  // namespace
