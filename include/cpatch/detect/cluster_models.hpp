@@ -7,8 +7,13 @@
 /// 1. Planes: up to max_planes dominant planes (walls, floor) holding at
 ///    least min_plane_fraction of the valid points are removed, so that
 ///    what stands on them falls apart into clusters ("clusters supported by
-///    planar surfaces" in the paper).
-/// 2. Clusters: grid_clusters of the rest (depth-dependent step).
+///    planar surfaces" in the paper). A point within the plane's band stays
+///    when most of its 5x5 window lies clearly in front of the plane (the
+///    back of a ring 10 cm off a wall at 2.5-3 m, where the band is 10 cm).
+/// 2. Clusters: grid_clusters of the rest (depth-dependent step). Clusters
+///    larger than max_search_points are searched on a random subset (the
+///    counts of the ring tests scaled back); the final ring test and fit see
+///    every point of the ring's slab.
 /// 3. Rings, per cluster, repeatedly (several valves may share a cluster
 ///    through a pipe): RANSAC of a 3D circle through 3 points, scored with
 ///    a sensor-aware distance (the residual split along and across the
@@ -16,7 +21,11 @@
 ///    algebraic circle of its inliers; a torus fit (model_refinement.hpp)
 ///    that moves the circle from the tube's visible front to its centre
 ///    circle; the ring tests of ring_validation.hpp (paper step 4,
-///    localised). An arc that passes all tests but coverage is completed
+///    localised). The first guess (algebraic circle of the RANSAC inliers)
+///    must already see through its hole (early_see_through_fraction of
+///    min_see_through) before any torus fit: spheres, boxes, gauges and
+///    pipe arcs stop there, which took most of the time before. The torus
+///    is fitted to the tube's sensor-facing half (visible_tube_half). An arc that passes all tests but coverage is completed
 ///    with the points of nearby clusters inside its slab (a bar in front of
 ///    a ring cuts it into several clusters), refitted and tested again. A
 ///    ring that passes is a valve; its slab is claimed and the search goes on.
@@ -278,6 +287,24 @@ inline int window_count(const std::vector<std::uint16_t>& rows, int width, int h
   return n;
 }
 
+/// ws->flags: valid pixels more than plane_keep_sigmas depth sigmas in
+/// front of the plane (n, d); ws->front_rows / valid_rows: their row
+/// prefix sums and those of the valid pixels.
+inline void mark_in_front(const OrganizedView& view, const ClusterModelOptions& o, const Vec3f& n, float d,
+                          ClusterModelsWorkspace* ws) {
+  const float ks = float(o.plane_keep_sigmas * o.refinement.axial_sigma_per_m2);
+  ws->flags.assign(view.size(), 0);
+  ws->keep_valid.assign(view.size(), 0);
+  for (std::size_t i = 0; i < view.size(); ++i) {
+    if (!view.is_valid(i)) continue;
+    const Vec3f p = view.point(i);
+    ws->keep_valid[i] = 1;
+    ws->flags[i] = n.dot(p) + d > ks * p.z() * p.z() ? 1 : 0;
+  }
+  row_prefix_sums(ws->flags, view.width(), view.height(), &ws->front_rows);
+  row_prefix_sums(ws->keep_valid, view.width(), view.height(), &ws->valid_rows);
+}
+
 /// Step 1: removes up to max_planes dominant planes from `mask`. Only
 /// background planes go: a plane with more than a tenth of its inlier count
 /// of points clearly behind it (the front plane of a large ring seen close
@@ -308,19 +335,7 @@ inline void remove_planes(const OrganizedView& view, const ClusterModelOptions& 
     const bool background = double(behind) <= 0.1 * double(pl.inliers);
     if (background) planes->push_back(pl.plane);
     const bool rescue = background && o.plane_keep_fraction < 1 && half > 0;
-    if (rescue) {
-      const float ks = float(o.plane_keep_sigmas * o.refinement.axial_sigma_per_m2);
-      ws->flags.assign(view.size(), 0);
-      ws->keep_valid.assign(view.size(), 0);
-      for (std::size_t i = 0; i < view.size(); ++i) {
-        if (!view.is_valid(i)) continue;
-        const Vec3f p = view.point(i);
-        ws->keep_valid[i] = 1;
-        ws->flags[i] = n.dot(p) + d > ks * p.z() * p.z() ? 1 : 0;
-      }
-      row_prefix_sums(ws->flags, w, h, &ws->front_rows);
-      row_prefix_sums(ws->keep_valid, w, h, &ws->valid_rows);
-    }
+    if (rescue) mark_in_front(view, o, n, d, ws);
     for (std::size_t i = 0; i < view.size(); ++i) {
       if (!(*search)[i]) continue;
       const Vec3f p = view.point(i);
