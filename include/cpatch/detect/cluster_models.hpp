@@ -7,8 +7,13 @@
 /// 1. Planes: up to max_planes dominant planes (walls, floor) holding at
 ///    least min_plane_fraction of the valid points are removed, so that
 ///    what stands on them falls apart into clusters ("clusters supported by
-///    planar surfaces" in the paper).
-/// 2. Clusters: grid_clusters of the rest (depth-dependent step).
+///    planar surfaces" in the paper). A point within the plane's band stays
+///    when most of its 5x5 window lies clearly in front of the plane (the
+///    back of a ring 10 cm off a wall at 2.5-3 m, where the band is 10 cm).
+/// 2. Clusters: grid_clusters of the rest (depth-dependent step). Clusters
+///    larger than max_search_points are searched on a random subset (the
+///    counts of the ring tests scaled back); the final ring test and fit see
+///    every point of the ring's slab.
 /// 3. Rings, per cluster, repeatedly (several valves may share a cluster
 ///    through a pipe): RANSAC of a 3D circle through 3 points, scored with
 ///    a sensor-aware distance (the residual split along and across the
@@ -16,7 +21,11 @@
 ///    algebraic circle of its inliers; a torus fit (model_refinement.hpp)
 ///    that moves the circle from the tube's visible front to its centre
 ///    circle; the ring tests of ring_validation.hpp (paper step 4,
-///    localised). An arc that passes all tests but coverage is completed
+///    localised). The first guess (algebraic circle of the RANSAC inliers)
+///    must already see through its hole (early_see_through_fraction of
+///    min_see_through) before any torus fit: spheres, boxes, gauges and
+///    pipe arcs stop there, which took most of the time before. The torus
+///    is fitted to the tube's sensor-facing half (visible_tube_half). An arc that passes all tests but coverage is completed
 ///    with the points of nearby clusters inside its slab (a bar in front of
 ///    a ring cuts it into several clusters), refitted and tested again. A
 ///    ring that passes is a valve; its slab is claimed and the search goes on.
@@ -53,6 +62,9 @@ struct ClusterModelOptions {
   int max_planes = 4;                   ///< dominant planes removed before clustering, [0, 8]
   double min_plane_fraction = 0.01;     ///< a plane must hold this fraction of the valid points, (0, 1]
   DominantPlaneOptions plane{0.01f, 0.012f, 4, 1000, 300, 0.999, 3, 1000, 1};  ///< band: 3 sigma of Kinect depth noise
+  double plane_keep_sigmas = 1.5;       ///< a band point is "in front" beyond this many depth sigmas (remove_planes), >= 0
+  double plane_keep_fraction = 0.5;     ///< band points whose window is mostly "in front" stay; 1 = off, [0, 1]
+  int plane_keep_window = 2;            ///< half size of that window [px], [0, 8]; 0 = off
   GridClusteringOptions clustering{0.01f, 0.012f, 4, 40, 0};
 
   double min_radius = 0.03;             ///< ring radius R range [m]
@@ -60,12 +72,16 @@ struct ClusterModelOptions {
   double min_tube_radius = 0.004;       ///< tube radius a range [m]
   double max_tube_radius = 0.035;
   double noise_sigmas = 2.5;            ///< inlier tolerances in sensor standard deviations (> 0)
-  RefinementOptions refinement;         ///< LM settings and the sensor noise constants
+  /// LM settings and the sensor noise constants. Stops at a relative cost
+  /// decrease of 1e-4: on a few hundred points that moves the parameters by
+  /// about a hundredth of a noise sigma, and 1e-6 took twice the iterations.
+  RefinementOptions refinement{20, RobustLoss::kHuber, 2.0, 0.004, 0.0006, 1e-4, true};
   RansacOptions circle_ransac{1.0, 300, 0.99, 250, 10, 0.3, 0.0, 1};  ///< threshold in units of the tolerance; span set from max_radius
   double min_inlier_fraction = 0.65;    ///< ring tests (ring_validation.hpp)
   double max_hole_ratio = 1.0;          ///< a ring's hole is emptier than its ring band (ring_validation.hpp) ...
   double min_see_through = 0.1;         ///< ... and shows this fraction of pixels behind the ring (the wall through the spokes)
   double see_through_sigmas = 1.5;      ///< "behind" is more than a + this many depth sigmas behind the ring's plane
+  double early_see_through_fraction = 0.5;  ///< a first guess must show this fraction of min_see_through to be fitted, [0, 1]
   double min_coverage = 0.55;
   double min_partial_coverage = 0.25;   ///< arcs with this coverage are completed from nearby clusters (occluded rings)
   std::size_t min_ring_points = 40;
@@ -73,6 +89,7 @@ struct ClusterModelOptions {
   double max_plane_contact = 1.0;       ///< ring points next to removed-plane pixels, at most, [0, 1]
   int max_circles_per_cluster = 4;      ///< ring searches per cluster, [1, 32]
   std::size_t max_fit_points = 600;     ///< the torus fit uses at most this many points (>= 50)
+  std::size_t max_search_points = 2000; ///< ring searches and other models see a random subset of about this many of a cluster's points (0 = all, else >= 200); the final ring test sees all
 
   bool fit_other_models = true;         ///< plane / sphere / cylinder for clusters without a ring
   double min_model_fraction = 0.7;      ///< inlier fraction a plane, sphere or cylinder needs, (0, 1]
@@ -87,6 +104,11 @@ struct ClusterModelOptions {
     if (!(min_plane_fraction > 0 && min_plane_fraction <= 1))
       return fail("min_plane_fraction = " + std::to_string(min_plane_fraction) + ", expected in (0, 1]");
     if (!plane.validate(&inner)) return fail("plane: " + inner);
+    if (!(plane_keep_sigmas >= 0)) return fail("plane_keep_sigmas = " + std::to_string(plane_keep_sigmas) + ", expected >= 0");
+    if (!(plane_keep_fraction >= 0 && plane_keep_fraction <= 1))
+      return fail("plane_keep_fraction = " + std::to_string(plane_keep_fraction) + ", expected in [0, 1]");
+    if (plane_keep_window < 0 || plane_keep_window > 8)
+      return fail("plane_keep_window = " + std::to_string(plane_keep_window) + ", expected in [0, 8]");
     if (!clustering.validate(&inner)) return fail("clustering: " + inner);
     if (!(min_radius > 0 && max_radius > min_radius))
       return fail("min_radius = " + std::to_string(min_radius) + ", max_radius = " + std::to_string(max_radius) +
@@ -102,6 +124,8 @@ struct ClusterModelOptions {
     if (!(max_hole_ratio >= 0)) return fail("max_hole_ratio = " + std::to_string(max_hole_ratio) + ", expected >= 0");
     if (!(min_see_through >= 0 && min_see_through <= 1))
       return fail("min_see_through = " + std::to_string(min_see_through) + ", expected in [0, 1]");
+    if (!(early_see_through_fraction >= 0 && early_see_through_fraction <= 1))
+      return fail("early_see_through_fraction = " + std::to_string(early_see_through_fraction) + ", expected in [0, 1]");
     if (!(see_through_sigmas >= 0)) return fail("see_through_sigmas = " + std::to_string(see_through_sigmas) + ", expected >= 0");
     if (!(min_coverage >= 0 && min_coverage <= 1))
       return fail("min_coverage = " + std::to_string(min_coverage) + ", expected in [0, 1]");
@@ -112,6 +136,8 @@ struct ClusterModelOptions {
       return fail("min_ring_density = " + std::to_string(min_ring_density) + ", expected in [0, 1]");
     if (max_circles_per_cluster < 1 || max_circles_per_cluster > 32)
       return fail("max_circles_per_cluster = " + std::to_string(max_circles_per_cluster) + ", expected in [1, 32]");
+    if (max_search_points != 0 && max_search_points < 200)
+      return fail("max_search_points = " + std::to_string(max_search_points) + ", expected 0 or >= 200");
     if (max_fit_points < 50) return fail("max_fit_points = " + std::to_string(max_fit_points) + ", expected >= 50");
     if (!(min_model_fraction > 0 && min_model_fraction <= 1))
       return fail("min_model_fraction = " + std::to_string(min_model_fraction) + ", expected in (0, 1]");
@@ -229,7 +255,10 @@ struct ClusterModelsWorkspace {
   std::size_t width = 0;
   std::vector<Vec3f> points, subset, normals, fit, expanded;
   std::vector<std::uint32_t> grid, inliers, expanded_grid;
+  std::vector<std::uint8_t> keep_valid;                 ///< plane removal: valid pixels
+  std::vector<std::uint16_t> front_rows, valid_rows;    ///< plane removal: row prefix sums
   std::vector<Vec3f> box_lo, box_hi;  ///< per cluster bounding boxes
+  double point_scale = 1.0;           ///< cluster points per point of ws->points (a subset of a large cluster)
   double focal_px = 525.0;            ///< of the current frame
   PinholeIntrinsics intrinsics;       ///< of the current frame (given or estimated)
   const OrganizedView* view = nullptr;  ///< the current frame
@@ -237,14 +266,62 @@ struct ClusterModelsWorkspace {
 
 namespace detail {
 
+/// Counts of `flag` over the (2 half + 1)^2 window around every pixel
+/// are read from per-row prefix sums: `rows` gets (width + 1) x height.
+inline void row_prefix_sums(const std::vector<std::uint8_t>& flag, int width, int height, std::vector<std::uint16_t>* rows) {
+  rows->assign(std::size_t(width + 1) * std::size_t(height), 0);
+  for (int v = 0; v < height; ++v) {
+    std::uint16_t* r = rows->data() + std::size_t(v) * std::size_t(width + 1);
+    const std::uint8_t* f = flag.data() + std::size_t(v) * std::size_t(width);
+    for (int u = 0; u < width; ++u) r[u + 1] = std::uint16_t(r[u] + f[u]);
+  }
+}
+
+inline int window_count(const std::vector<std::uint16_t>& rows, int width, int height, int u, int v, int half) {
+  const int u0 = std::max(0, u - half), u1 = std::min(width - 1, u + half);
+  int n = 0;
+  for (int y = std::max(0, v - half); y <= std::min(height - 1, v + half); ++y) {
+    const std::uint16_t* r = rows.data() + std::size_t(y) * std::size_t(width + 1);
+    n += int(r[u1 + 1]) - int(r[u0]);
+  }
+  return n;
+}
+
+/// ws->flags: valid pixels more than plane_keep_sigmas depth sigmas in
+/// front of the plane (n, d); ws->front_rows / valid_rows: their row
+/// prefix sums and those of the valid pixels.
+inline void mark_in_front(const OrganizedView& view, const ClusterModelOptions& o, const Vec3f& n, float d,
+                          ClusterModelsWorkspace* ws) {
+  const float ks = float(o.plane_keep_sigmas * o.refinement.axial_sigma_per_m2);
+  ws->flags.assign(view.size(), 0);
+  ws->keep_valid.assign(view.size(), 0);
+  for (std::size_t i = 0; i < view.size(); ++i) {
+    if (!view.is_valid(i)) continue;
+    const Vec3f p = view.point(i);
+    ws->keep_valid[i] = 1;
+    ws->flags[i] = n.dot(p) + d > ks * p.z() * p.z() ? 1 : 0;
+  }
+  row_prefix_sums(ws->flags, view.width(), view.height(), &ws->front_rows);
+  row_prefix_sums(ws->keep_valid, view.width(), view.height(), &ws->valid_rows);
+}
+
 /// Step 1: removes up to max_planes dominant planes from `mask`. Only
 /// background planes go: a plane with more than a tenth of its inlier count
 /// of points clearly behind it (the front plane of a large ring seen close
 /// up, with the wall behind) is kept for the clusters and only excluded from
 /// the further plane search (`search`).
+///
+/// Far away the plane's band (3 depth sigmas) is as deep as a valve's
+/// stand-off from its wall (10 cm at 2.8 m): the back of the ring lies in
+/// it. So a band point in front of the plane stays when most of the valid
+/// pixels of its window lie more than plane_keep_sigmas depth sigmas in
+/// front: the wall's own noise does that for about 7 % of its pixels,
+/// independently, the back of a ring for most of them together.
 inline void remove_planes(const OrganizedView& view, const ClusterModelOptions& o, std::size_t valid,
-                          std::vector<std::uint8_t>* mask, std::vector<std::uint8_t>* search, std::vector<Plane3d>* planes) {
+                          std::vector<std::uint8_t>* mask, std::vector<std::uint8_t>* search, std::vector<Plane3d>* planes,
+                          ClusterModelsWorkspace* ws) {
   *search = *mask;
+  const int w = view.width(), h = view.height(), half = o.plane_keep_window;
   for (int k = 0; k < o.max_planes; ++k) {
     const DominantPlaneResult pl = find_dominant_plane(view, o.plane, *search);
     if (!pl.ok() || double(pl.inliers) < o.min_plane_fraction * double(valid)) break;
@@ -257,12 +334,22 @@ inline void remove_planes(const OrganizedView& view, const ClusterModelOptions& 
     }
     const bool background = double(behind) <= 0.1 * double(pl.inliers);
     if (background) planes->push_back(pl.plane);
+    const bool rescue = background && o.plane_keep_fraction < 1 && half > 0;
+    if (rescue) mark_in_front(view, o, n, d, ws);
     for (std::size_t i = 0; i < view.size(); ++i) {
       if (!(*search)[i]) continue;
       const Vec3f p = view.point(i);
-      if (std::abs(n.dot(p) + d) > o.plane.band(p.z())) continue;
+      const float e = n.dot(p) + d;
+      if (std::abs(e) > o.plane.band(p.z())) continue;
       (*search)[i] = 0;
-      if (background) (*mask)[i] = 0;
+      if (!background) continue;
+      if (rescue && ws->flags[i]) {
+        const Pixel px = view.pixel(i);
+        const int front = window_count(ws->front_rows, w, h, px.u, px.v, half);
+        const int seen = window_count(ws->valid_rows, w, h, px.u, px.v, half);
+        if (double(front) > o.plane_keep_fraction * double(seen)) continue;  // part of something in front
+      }
+      (*mask)[i] = 0;
     }
   }
 }

@@ -40,6 +40,13 @@ struct RefinementOptions {
   double axial_sigma_per_m2 = 0.004;  ///< depth noise sigma_a = this * z^2 [1/m] (> 0)
   double lateral_sigma_per_m = 0.0006;  ///< lateral noise sigma_l = this * z [m/m] (> 0)
   double relative_tolerance = 1e-6;   ///< stop when the cost decreases by less than this fraction
+  /// Torus fits see only the tube's half facing the sensor (a range image):
+  /// a point farther from the sensor than the centre circle is measured to
+  /// the front surface, residual -(s + a), not to the back one. With depth
+  /// noise near the tube radius (Kinect beyond 2 m) the closed torus folds
+  /// the far noise back onto the surface and pulls the centre 1-2 cm
+  /// toward the sensor.
+  bool visible_tube_half = false;
 
   bool validate(std::string* why = nullptr) const {
     auto fail = [&](const std::string& m) {
@@ -72,6 +79,21 @@ struct RefinementReport {
 
 namespace detail {
 
+/// atan2(y, x) in [-pi, pi] to within 1e-5 rad (octant reduction and a
+/// minimax polynomial): the 10 degree sectors of the ring tests need far
+/// less, and std::atan2 was a tenth of Method I's time (ring_statistics,
+/// lateral_tube_radius).
+inline double fast_atan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double hi = std::max(ax, ay), lo = std::min(ax, ay);
+  if (hi == 0) return 0.0;
+  const double t = lo / hi, t2 = t * t;
+  double r = t * (0.99997726 + t2 * (-0.33262347 + t2 * (0.19354346 + t2 * (-0.11643287 + t2 * (0.05265332 + t2 * -0.01172120)))));
+  if (ay > ax) r = 0.5 * kPi<double> - r;
+  if (x < 0) r = kPi<double> - r;
+  return y < 0 ? -r : r;
+}
+
 /// Two unit vectors completing n to an orthonormal basis.
 inline void tangent_basis(const Vec3d& n, Vec3d* t1, Vec3d* t2) {
   const Vec3d h = std::abs(n.x()) < 0.9 ? Vec3d::UnitX() : Vec3d::UnitY();
@@ -97,7 +119,7 @@ inline double loss_cost(RobustLoss loss, double u, double k) {
 /// the point gradient g.
 template <int N>
 double torus_residual(const Vec3d& p, const Vec3d& c, const Vec3d& n, const Vec3d& t1, const Vec3d& t2, double R,
-                      double a, Eigen::Matrix<double, 1, N>* J, Vec3d* g) {
+                      double a, Eigen::Matrix<double, 1, N>* J, Vec3d* g, bool visible_half = false) {
   const Vec3d d = p - c;
   const double h = n.dot(d);
   const Vec3d q = d - h * n;
@@ -105,13 +127,16 @@ double torus_residual(const Vec3d& p, const Vec3d& c, const Vec3d& n, const Vec3
   const double e = rho - R;
   const double s = std::max(std::sqrt(h * h + e * e), 1e-12);
   *g = (h * n + (e / rho) * q) / s;
-  const double tilt = h * R / (rho * s);
-  J->template head<3>() = -g->transpose();
+  // Beyond the centre circle as seen from the sensor: signed distance -s.
+  const double sign = visible_half && g->dot(p) > 0 ? -1.0 : 1.0;
+  const double tilt = sign * h * R / (rho * s);
+  J->template head<3>() = -sign * g->transpose();
   (*J)(3) = tilt * d.dot(t1);
   (*J)(4) = tilt * d.dot(t2);
-  (*J)(5) = -e / s;
+  (*J)(5) = -sign * e / s;
   if constexpr (N == 7) (*J)(6) = -1.0;
-  return s - a;
+  *g *= sign;
+  return sign * s - a;
 }
 
 /// Levenberg-Marquardt over a problem with a fixed parameter count N:
@@ -134,8 +159,11 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
       cost += loss_cost(o.loss, u, o.huber_sigmas);
       if (jtj) {
         const double w = loss_weight(o.loss, u, o.huber_sigmas) / (sigma * sigma);
-        jtj->template selfadjointView<Eigen::Lower>().rankUpdate(J.transpose(), w);
-        jtr->noalias() += w * r * J.transpose();
+        // A fixed-size outer product: Eigen's selfadjoint rankUpdate takes
+        // a generic path for these sizes and was a fifth of Method I's time.
+        const Eigen::Matrix<double, N, 1> wj = w * J.transpose();
+        jtj->noalias() += wj * J;
+        jtr->noalias() += r * wj;
       }
     }
     return cost;
@@ -143,7 +171,6 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
   MatN jtj;
   VecN jtr;
   double cost = cost_of(*prob, &jtj, &jtr);
-  jtj.template triangularView<Eigen::StrictlyUpper>() = jtj.transpose();
   double lambda = 1e-3;
   for (rep.iterations = 0; rep.iterations < o.max_iterations; ++rep.iterations) {
     MatN a = jtj;
@@ -160,7 +187,6 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
       *prob = trial;
       cost = trial_cost;
       jtj = tj;
-      jtj.template triangularView<Eigen::StrictlyUpper>() = jtj.transpose();
       jtr = tr;
       lambda = std::max(lambda * 0.1, 1e-9);
       if (small) {
@@ -191,9 +217,10 @@ struct TorusProblem {
   Span<const Vec3f> pts;
   Vec3d c, n, t1, t2;
   double R, a;
+  bool visible_half = false;
   Vec3d point(std::size_t i) const { return pts[i].cast<double>(); }
   double eval(std::size_t i, Eigen::Matrix<double, 1, N>* J, Vec3d* g) const {
-    return torus_residual<N>(point(i), c, n, t1, t2, R, a, J, g);
+    return torus_residual<N>(point(i), c, n, t1, t2, R, a, J, g, visible_half);
   }
   void apply(const Eigen::Matrix<double, N, 1>& d) {
     c += d.template head<3>();
@@ -262,7 +289,8 @@ struct RingFit {
 /// returned normal keeps the initial normal's side.
 inline RingFit refine_torus(Span<const Vec3f> points, const Circle3d& initial, double tube_radius,
                             const RefinementOptions& o = {}) {
-  detail::TorusProblem<7> pr{points, initial.centre, initial.normal.normalized(), {}, {}, initial.radius, tube_radius};
+  detail::TorusProblem<7> pr{points, initial.centre, initial.normal.normalized(), {}, {}, initial.radius, tube_radius,
+                             o.visible_tube_half};
   detail::tangent_basis(pr.n, &pr.t1, &pr.t2);
   RingFit fit;
   fit.report = detail::levenberg_marquardt<7>(&pr, points.size(), o);
@@ -274,7 +302,8 @@ inline RingFit refine_torus(Span<const Vec3f> points, const Circle3d& initial, d
 /// Refines a torus with the tube radius held at `tube_radius` (6 parameters).
 inline RingFit refine_torus_fixed_tube(Span<const Vec3f> points, const Circle3d& initial, double tube_radius,
                                        const RefinementOptions& o = {}) {
-  detail::TorusProblem<6> pr{points, initial.centre, initial.normal.normalized(), {}, {}, initial.radius, tube_radius};
+  detail::TorusProblem<6> pr{points, initial.centre, initial.normal.normalized(), {}, {}, initial.radius, tube_radius,
+                             o.visible_tube_half};
   detail::tangent_basis(pr.n, &pr.t1, &pr.t2);
   RingFit fit;
   fit.report = detail::levenberg_marquardt<6>(&pr, points.size(), o);
@@ -308,7 +337,7 @@ inline double lateral_tube_radius(Span<const Vec3f> points, const Circle3d& circ
     const double an = across.norm();
     if (!(an > 0.5)) continue;  // the tube runs within 30 deg of the ray here: no clean silhouette
     const double e = (p - nearest).dot(across / an);
-    const double ang = std::atan2(q.dot(t2), q.dot(t1)) + kPi<double>;
+    const double ang = detail::fast_atan2(q.dot(t2), q.dot(t1)) + kPi<double>;
     const int k = std::min(kSectors - 1, int(ang / (2 * kPi<double>) * kSectors));
     sum[k] += e;
     sum2[k] += e * e;
