@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -35,6 +37,56 @@ TEST(PcdRegression, CompressedSizeClaimBeyondTheHeaderIsMalformed) {
 // A header claiming far more points than the file holds.
 TEST(PcdRegression, HeaderClaimingMorePointsThanTheFileHoldsIsMalformed) {
   expect_malformed(reproducer("seed_header_only"), "more than the file");
+}
+
+// PCL 1.13's readHeader keeps SIZE 2 for the offsets but a second FIELDS line
+// resets the types to FLOAT32: readBodyASCII wrote 4 bytes into 2-byte slots,
+// past the end of the data buffer ("double free or corruption" a few inputs
+// later; ASan does not see it, PCL is not instrumented; valgrind does).
+TEST(PcdRegression, FieldsLineAfterSizeIsMalformed) {
+  expect_malformed(reproducer("crash_fields_after_size"), "inconsistent layout");
+}
+// A negative SIZE wrapped the unsigned offsets: readBodyASCII wrote ~4 GB
+// past the buffer (segfault).
+TEST(PcdRegression, NegativeSizeIsMalformed) { expect_malformed(reproducer("crash_negative_size"), "SIZE/TYPE"); }
+
+std::string write_temp(const std::string& name, const std::string& bytes) {
+  const std::string path = ::testing::TempDir() + name;
+  std::ofstream(path, std::ios::binary) << bytes;
+  return path;
+}
+
+// The layout check must keep what PCL writes: padding fields "_" and COUNT > 1.
+TEST(PcdRegression, PaddingAndCountedFieldsStillRead) {
+  std::string data;
+  for (int i = 0; i < 4; ++i) {
+    const float xyz[3] = {0.1f * float(i), -0.2f, 1.0f + float(i)};
+    const std::uint8_t pad[4] = {0, 0, 0, 0};
+    const float n[2] = {0.5f, 0.25f};
+    data.append(reinterpret_cast<const char*>(xyz), sizeof xyz);
+    data.append(reinterpret_cast<const char*>(pad), sizeof pad);
+    data.append(reinterpret_cast<const char*>(n), sizeof n);
+  }
+  const std::string path = write_temp("cpatch_pcd_padding.pcd",
+                                      "VERSION 0.7\nFIELDS x y z _ n\nSIZE 4 4 4 1 4\nTYPE F F F U F\nCOUNT 1 1 1 4 2\n"
+                                      "WIDTH 2\nHEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA binary\n" + data);
+  const cpatch::PcdReadResult r = cpatch::read_pcd(path);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(r.cloud.size(), 4u);
+  EXPECT_FLOAT_EQ(r.cloud.points[3].x(), 0.3f);
+  EXPECT_FLOAT_EQ(r.cloud.points[3].z(), 4.0f);
+  std::remove(path.c_str());
+}
+
+// A COUNT below 1: PCL 1.13 drops the field (the others stay packed), so
+// the file lacks y and says so; no memory error.
+TEST(PcdRegression, FieldWithCountBelowOneIsDropped) {
+  const std::string path = write_temp("cpatch_pcd_count0.pcd",
+                                      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 0 1\nWIDTH 2\nHEIGHT 2\n"
+                                      "POINTS 4\nDATA ascii\n1 2\n3 4\n5 6\n7 8\n");
+  const cpatch::PcdReadResult r = cpatch::read_pcd(path);
+  EXPECT_EQ(r.status, cpatch::PcdStatus::kMissingXyz) << r.message;
+  std::remove(path.c_str());
 }
 
 }  // namespace

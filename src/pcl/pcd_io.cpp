@@ -1,7 +1,9 @@
 // PCD reading and writing through PCL, converted to cpatch's own cloud type.
 #include "cpatch/pcl/pcd_io.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +12,7 @@
 #include <string>
 
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/common/io.h>
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 
@@ -85,8 +88,44 @@ bool plausible_header(const std::string& path, std::string* why) {
   return false;
 }
 
+/// True when `bytes` (and the field's own type size) from the field's offset lie inside a point.
 bool field_fits(const pcl::PCLPointCloud2& c, const pcl::PCLPointField& f, std::size_t bytes) {
-  return f.offset + bytes <= c.point_step;
+  const std::size_t own = static_cast<std::size_t>(pcl::getFieldSize(f.datatype));
+  return std::uint64_t(f.offset) + std::max(bytes, own) <= c.point_step;
+}
+
+/// Checks the field layout PCL derived from the header, before PCL reads the
+/// data. PCL 1.13's PCDReader::readHeader takes each field's offset and the
+/// point_step from the SIZE values (later COUNT lines recompute them from
+/// those) but each field's type from TYPE, and a second FIELDS line resets
+/// every type to FLOAT32 while the SIZE values stay; a negative SIZE or COUNT
+/// wraps the unsigned offsets. PCDReader::readBodyASCII then stores every
+/// value at point * point_step + offset + c * sizeof(type) without bounds
+/// checks: past the end of the data buffer (heap corruption that glibc
+/// reports later as "double free or corruption") or anywhere (segfault).
+/// Accept only what a consistent header gives: known types, COUNT >= 1, the
+/// fields packed in order, point_step their sum.
+bool consistent_layout(const pcl::PCLPointCloud2& c, std::string* why) {
+  std::uint64_t offset = 0;
+  for (const auto& f : c.fields) {
+    const int size = pcl::getFieldSize(f.datatype);
+    if (size == 0) {
+      *why = "field " + f.name + " has no valid SIZE/TYPE pair";
+      return false;
+    }
+    if (f.count < 1 || f.count > (1u << 20) || f.offset != offset) {
+      *why = "field " + f.name + " has an inconsistent layout (offset " + std::to_string(f.offset) + ", count " +
+             std::to_string(f.count) + "; SIZE, TYPE and COUNT disagree)";
+      return false;
+    }
+    offset += std::uint64_t(f.count) * std::uint64_t(size);
+  }
+  if (offset != c.point_step) {
+    *why = "the fields take " + std::to_string(offset) + " bytes a point, the header's SIZE and COUNT say " +
+           std::to_string(c.point_step);
+    return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -138,6 +177,7 @@ PcdReadResult read_pcd(const std::string& path, const PcdReadOptions& options) {
         return fail(PcdStatus::kMalformed, "not a readable PCD file (PCL reader code " + std::to_string(code) + ")");
       }
       if (blob.fields.empty()) return fail(PcdStatus::kMalformed, "the header declares no FIELDS");
+      if (!consistent_layout(blob, &why)) return fail(PcdStatus::kMalformed, why);
       // PCL allocates what the header claims before reading: a 100-byte file
       // saying WIDTH 2000000000 would take gigabytes. The data must fit the file
       // (ascii: a point needs at least one byte; binary_compressed: LZF
