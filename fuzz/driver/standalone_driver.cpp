@@ -177,8 +177,15 @@ extern "C" void on_fatal_signal(int sig) {
 }
 
 void install_crash_handlers() {
+  // Under a sanitizer its own SEGV/BUS/FPE handlers print the report (stack,
+  // address) and then call the death callback: replacing them would lose the
+  // report. abort() (FUZZ_CHECK) is not the sanitizer's by default.
+  if (__sanitizer_set_death_callback) {
+    __sanitizer_set_death_callback(save_current_input);
+    std::signal(SIGABRT, on_fatal_signal);
+    return;
+  }
   for (int sig : {SIGABRT, SIGSEGV, SIGBUS, SIGFPE, SIGILL}) std::signal(sig, on_fatal_signal);
-  if (__sanitizer_set_death_callback) __sanitizer_set_death_callback(save_current_input);
 }
 
 void run(const Bytes& b) {

@@ -89,4 +89,19 @@ TEST(PcdRegression, FieldWithCountBelowOneIsDropped) {
   std::remove(path.c_str());
 }
 
+// The header checks must keep real frames readable (skipped without the data).
+TEST(PcdRegression, RealFramesStillRead) {
+  const std::string dir = CPATCH_DATA_DIR;
+  int read = 0;
+  for (const std::string name : {"mosd/learn0.pcd", "table_scene_mug_stereo_textured.pcd"}) {
+    if (!std::ifstream(dir + "/" + name).good()) continue;
+    const cpatch::PcdReadResult r = cpatch::read_pcd(dir + "/" + name);
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_EQ(r.cloud.width, 640);
+    EXPECT_EQ(r.cloud.height, 480);
+    ++read;
+  }
+  if (read == 0) GTEST_SKIP() << "no real frames under " << dir;
+}
+
 }  // namespace
