@@ -1,16 +1,20 @@
 #!/usr/bin/env bash
 # AddressSanitizer + UndefinedBehaviorSanitizer job (halts on the first error).
 #
-# 1. g++, Debug -O1, CPATCH_SANITIZE: the header-only modules' unit tests
-#    (core, fit, validate, cloud, detect, sim, refine, robot) and the fuzz
-#    targets with the standalone driver (corpus replay + bounded mutations).
-#    The slow PCL-heavy targets (tool, Ceres, benchmarks, examples) are off.
+# 1. g++, Debug -O1 -g1, CPATCH_SANITIZE: every unit test the build has
+#    (label unit: core, sensor, fit, validate, cloud, detect, pcl, sim, robot,
+#    refine, viz, task, the fuzz regression tests) and the fuzz targets with
+#    the standalone driver (corpus replay + bounded mutations). Only the test
+#    targets are built: the tool, Ceres, benchmarks and examples are off (the
+#    option CPATCH_SANITIZE still builds them when they are on). -g1 (line
+#    tables) keeps file:line in the reports and compiles faster than -g.
 # 2. clang++ with libFuzzer (when clang++ can link -fsanitize=fuzzer): the
 #    same fuzz targets, coverage-guided, for a bounded time each
-#    (CPATCH_FUZZ_SECONDS, default 20).
+#    (CPATCH_FUZZ_SECONDS, default 20). CPATCH_SANITIZE_LIBFUZZER=0 skips it.
 #
 # Build trees: ./build-sanitize and ./build-fuzz (set CPATCH_SANITIZE_JOBS to
-# change the parallelism, default nproc).
+# change the parallelism, default nproc). Each stage prints how long its
+# build and its tests took.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="${CPATCH_SANITIZE_JOBS:-$(nproc)}"
@@ -20,7 +24,16 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
 
 common=(-DCPATCH_SANITIZE=ON -DCPATCH_BUILD_TOOLS=OFF -DCPATCH_BUILD_EXAMPLES=OFF
         -DCPATCH_BUILD_BENCHMARKS=OFF -DCPATCH_BUILD_CERES=OFF -DCPATCH_BUILD_FUZZ=ON
-        -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g")
+        -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1")
+
+fuzz_targets=(patch_decode_fuzz stage_spec_fuzz fit_fuzz organized_fuzz pcd_fuzz)
+
+timed() {  # timed <what> <command...>: runs it, then prints its wall time
+  local what="$1" start=$SECONDS
+  shift
+  "$@"
+  echo "== sanitize: $what took $((SECONDS - start)) s"
+}
 
 configure() {  # configure <dir> <args...>: quiet unless it fails
   local dir="$1"
@@ -31,18 +44,22 @@ configure() {  # configure <dir> <args...>: quiet unless it fails
 
 echo "== sanitize: g++ ASan+UBSan unit tests and fuzz replay (build-sanitize)"
 configure build-sanitize "${common[@]}" -DCPATCH_BUILD_TESTS=ON
-cmake --build build-sanitize -j"$jobs"
-ctest --test-dir build-sanitize --output-on-failure -j"$jobs" -L "unit|fuzz" -LE "fuzz-long|load"
+timed "build (build-sanitize)" cmake --build build-sanitize -j"$jobs"
+timed "unit tests and fuzz replay (build-sanitize)" \
+  ctest --test-dir build-sanitize --output-on-failure -j"$jobs" -L "unit|fuzz" -LE "fuzz-long|load"
 
-if command -v clang++ > /dev/null &&
+if [ "${CPATCH_SANITIZE_LIBFUZZER:-1}" = 0 ]; then
+  echo "== sanitize: libFuzzer runs skipped (CPATCH_SANITIZE_LIBFUZZER=0)"
+elif command -v clang++ > /dev/null &&
    echo 'extern "C" int LLVMFuzzerTestOneInput(const unsigned char*, unsigned long) { return 0; }' |
      clang++ -x c++ -fsanitize=fuzzer,address,undefined -o /dev/null - 2> /dev/null; then
   echo "== sanitize: clang++ libFuzzer targets, ${fuzz_seconds} s each (build-fuzz)"
   configure build-fuzz "${common[@]}" -DCPATCH_BUILD_TESTS=OFF -DCPATCH_BUILD_ROBOT=OFF \
     -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang \
     -DCPATCH_FUZZ_SECONDS="$fuzz_seconds"
-  cmake --build build-fuzz -j"$jobs"
-  ctest --test-dir build-fuzz --output-on-failure -j"$jobs" -L fuzz -LE fuzz-long
+  # Only the fuzz targets (and what they link): not the other libraries.
+  timed "build (build-fuzz)" cmake --build build-fuzz -j"$jobs" --target "${fuzz_targets[@]}"
+  timed "libFuzzer runs (build-fuzz)" ctest --test-dir build-fuzz --output-on-failure -j"$jobs" -L fuzz -LE fuzz-long
 else
   echo "== sanitize: clang++ with -fsanitize=fuzzer not available; libFuzzer runs skipped"
 fi
