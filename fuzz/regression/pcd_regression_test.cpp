@@ -43,12 +43,20 @@ TEST(PcdRegression, HeaderClaimingMorePointsThanTheFileHoldsIsMalformed) {
 // resets the types to FLOAT32: readBodyASCII wrote 4 bytes into 2-byte slots,
 // past the end of the data buffer ("double free or corruption" a few inputs
 // later; ASan does not see it, PCL is not instrumented; valgrind does).
+// Refused by the header pre-check (FIELDS twice).
 TEST(PcdRegression, FieldsLineAfterSizeIsMalformed) {
-  expect_malformed(reproducer("crash_fields_after_size"), "inconsistent layout");
+  expect_malformed(reproducer("crash_fields_after_size"), "not a PCD file");
 }
 // A negative SIZE wrapped the unsigned offsets: readBodyASCII wrote ~4 GB
 // past the buffer (segfault).
-TEST(PcdRegression, NegativeSizeIsMalformed) { expect_malformed(reproducer("crash_negative_size"), "SIZE/TYPE"); }
+TEST(PcdRegression, NegativeSizeIsMalformed) { expect_malformed(reproducer("crash_negative_size"), "not a PCD file"); }
+
+// "SIZE -4<junk> 4 4": PCL parsed -4, 0, 0 (point_step 0xfffffffc) and
+// readHeader allocated and zeroed 4 * 0xfffffffc bytes (killed by the OOM
+// killer; ASan: allocation-size-too-big in readHeader).
+TEST(PcdRegression, SizeWordThatIsNoNumberIsMalformed) {
+  expect_malformed(reproducer("crash_size_junk_16gb_claim"), "not a PCD file");
+}
 
 std::string write_temp(const std::string& name, const std::string& bytes) {
   const std::string path = ::testing::TempDir() + name;
@@ -78,14 +86,22 @@ TEST(PcdRegression, PaddingAndCountedFieldsStillRead) {
   std::remove(path.c_str());
 }
 
-// A COUNT below 1: PCL 1.13 drops the field (the others stay packed), so
-// the file lacks y and says so; no memory error.
-TEST(PcdRegression, FieldWithCountBelowOneIsDropped) {
+// A COUNT below 1 (PCL 1.13 would drop the field and go on).
+TEST(PcdRegression, FieldWithCountBelowOneIsMalformed) {
   const std::string path = write_temp("cpatch_pcd_count0.pcd",
                                       "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 0 1\nWIDTH 2\nHEIGHT 2\n"
                                       "POINTS 4\nDATA ascii\n1 2\n3 4\n5 6\n7 8\n");
-  const cpatch::PcdReadResult r = cpatch::read_pcd(path);
-  EXPECT_EQ(r.status, cpatch::PcdStatus::kMissingXyz) << r.message;
+  expect_malformed(path, "not a PCD file");
+  std::remove(path.c_str());
+}
+
+// SIZE 1 with TYPE F is no PCL type (readHeader gives datatype 255): the
+// layout check PCL's result goes through after readHeader refuses it.
+TEST(PcdRegression, SizeTypePairWithoutTypeIsMalformed) {
+  const std::string path = write_temp("cpatch_pcd_size1f.pcd",
+                                      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 1\nTYPE F F F\nWIDTH 2\nHEIGHT 2\n"
+                                      "POINTS 4\nDATA ascii\n1 2 3\n3 4 5\n5 6 7\n7 8 9\n");
+  expect_malformed(path, "SIZE/TYPE");
   std::remove(path.c_str());
 }
 

@@ -2,14 +2,18 @@
 #include "cpatch/pcl/pcd_io.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/common/io.h>
@@ -46,45 +50,88 @@ double read_scalar(const pcl::PCLPointCloud2& c, const pcl::PCLPointField& f, st
   }
 }
 
-/// Checks the header's shape before PCL sees the file: PCL 1.13's reader
-/// crashes on some files that are no PCD at all (text without a header).
-/// Requires, before DATA, only comments and known keywords, FIELDS / SIZE /
-/// TYPE (/ COUNT) of one length, WIDTH, HEIGHT, POINTS, and a known DATA kind.
-bool plausible_header(const std::string& path, std::string* why) {
-  std::ifstream in(path, std::ios::binary);
+/// What a PCD header claims, as read by parse_header.
+struct HeaderClaims {
+  std::size_t fields = 0, types = 0;
+  std::vector<long> sizes, counts, width, height, points;
+  std::string kind;               ///< ascii, binary or binary_compressed
+  std::uintmax_t data_offset = 0;  ///< where the data starts
+};
+
+/// Reads every remaining word of `ls` as a whole integer in [lo, hi].
+bool read_ints(std::istringstream& ls, long lo, long hi, std::vector<long>* out) {
+  out->clear();
+  for (std::string w; ls >> w;) {
+    char* end = nullptr;
+    errno = 0;
+    const long v = std::strtol(w.c_str(), &end, 10);
+    if (end == w.c_str() || *end != '\0' || errno == ERANGE || v < lo || v > hi) return false;
+    out->push_back(v);
+  }
+  return !out->empty();
+}
+
+/// Parses the header up to DATA strictly: only comments and known keywords,
+/// each at most once, numbers that are whole integers (SIZE 1/2/4/8, COUNT
+/// >= 1). PCL's own parser takes "-4junk" as -4 and a missing number as 0,
+/// and readHeader then allocates POINTS * point_step bytes (16 GB for a
+/// negative SIZE) before anything can check it.
+bool parse_header(std::istream& in, HeaderClaims* h) {
+  std::set<std::string> seen;
   std::string line;
-  std::size_t fields = 0, sizes = 0, types = 0, counts = 0;
-  bool width = false, height = false, points = false;
-  auto words = [](std::istringstream& ls) {
-    std::size_t n = 0;
-    for (std::string w; ls >> w;) ++n;
-    return n;
-  };
   for (int k = 0; k < 64 && std::getline(in, line); ++k) {
     std::istringstream ls(line);
     std::string key;
     if (!(ls >> key) || key[0] == '#') continue;
+    if (key == "COLUMNS") key = "FIELDS";
+    if (!seen.insert(key).second) return false;
+    auto words = [&ls] { std::size_t n = 0; for (std::string w; ls >> w;) ++n; return n; };
+    bool ok = true;
     if (key == "VERSION" || key == "VIEWPOINT") continue;
-    if (key == "FIELDS" || key == "COLUMNS") fields = words(ls);
-    else if (key == "SIZE") sizes = words(ls);
-    else if (key == "TYPE") types = words(ls);
-    else if (key == "COUNT") counts = words(ls);
-    else if (key == "WIDTH") width = true;
-    else if (key == "HEIGHT") height = true;
-    else if (key == "POINTS") points = true;
+    if (key == "FIELDS") h->fields = words();
+    else if (key == "TYPE") h->types = words();
+    else if (key == "SIZE") ok = read_ints(ls, 1, 8, &h->sizes);
+    else if (key == "COUNT") ok = read_ints(ls, 1, 1L << 20, &h->counts);
+    else if (key == "WIDTH") ok = read_ints(ls, 0, 0xffffffffL, &h->width) && h->width.size() == 1;
+    else if (key == "HEIGHT") ok = read_ints(ls, 0, 0xffffffffL, &h->height) && h->height.size() == 1;
+    else if (key == "POINTS") ok = read_ints(ls, 0, 0xffffffffL, &h->points) && h->points.size() == 1;
     else if (key == "DATA") {
-      std::string kind;
-      ls >> kind;
-      if (kind != "ascii" && kind != "binary" && kind != "binary_compressed") break;
-      if (fields == 0 || sizes != fields || types != fields || (counts != 0 && counts != fields)) break;
-      if (!width || !points) break;
-      (void)height;  // optional in old files: PCL assumes 1
-      return true;
-    } else {
-      break;
-    }
+      ls >> h->kind;
+      const std::streamoff at = in.tellg();
+      h->data_offset = at < 0 ? 0 : std::uintmax_t(at);
+      return at >= 0;
+    } else ok = false;
+    if (!ok) return false;
   }
+  return false;
+}
+
+/// Checks the header before PCL sees the file: PCL 1.13's reader crashes on
+/// some files that are no PCD at all and allocates whatever the header
+/// claims. Requires FIELDS / SIZE / TYPE (/ COUNT) of one length, SIZE values
+/// of real types, WIDTH, POINTS, a known DATA kind, and data the file can hold.
+bool plausible_header(const std::string& path, std::uintmax_t file_size, std::string* why) {
+  std::ifstream in(path, std::ios::binary);
+  HeaderClaims h;
   *why = "not a PCD file (no valid header: FIELDS, SIZE, TYPE, WIDTH, POINTS, DATA)";
+  if (!parse_header(in, &h)) return false;
+  if (h.kind != "ascii" && h.kind != "binary" && h.kind != "binary_compressed") return false;
+  if (h.fields == 0 || h.sizes.size() != h.fields || h.types != h.fields) return false;
+  if (!h.counts.empty() && h.counts.size() != h.fields) return false;
+  if (h.width.empty() || h.points.empty()) return false;  // HEIGHT is optional in old files: PCL assumes 1
+  std::uintmax_t step = 0;
+  for (std::size_t i = 0; i < h.fields; ++i) {
+    if (h.sizes[i] != 1 && h.sizes[i] != 2 && h.sizes[i] != 4 && h.sizes[i] != 8) return false;
+    step += std::uintmax_t(h.sizes[i]) * std::uintmax_t(h.counts.empty() ? 1 : h.counts[i]);
+  }
+  const std::uintmax_t grid = std::uintmax_t(h.width[0]) * std::uintmax_t(h.height.empty() ? 1 : h.height[0]);
+  const std::uintmax_t points = std::max(grid, std::uintmax_t(h.points[0]));
+  const std::uintmax_t bytes = points * step;
+  const std::uintmax_t body = file_size > h.data_offset ? file_size - h.data_offset : 0;
+  const bool fits = h.kind == "ascii" ? points <= body : h.kind == "binary" ? bytes <= body : bytes / 100 <= body;
+  if (fits && bytes < (std::uintmax_t(1) << 32)) return true;
+  *why = "the header claims " + std::to_string(points) + " points (" + std::to_string(bytes) +
+         " bytes), more than the file's " + std::to_string(body) + " data bytes hold";
   return false;
 }
 
@@ -157,7 +204,8 @@ PcdReadResult read_pcd(const std::string& path, const PcdReadOptions& options) {
   if (!std::filesystem::is_regular_file(path, ec)) return fail(PcdStatus::kMalformed, "not a regular file");
   if (std::filesystem::file_size(path, ec) == 0 || ec) return fail(PcdStatus::kMalformed, "file is empty");
   std::string why;
-  if (!plausible_header(path, &why)) return fail(PcdStatus::kMalformed, why);
+  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
+  if (ec || !plausible_header(path, file_size, &why)) return fail(PcdStatus::kMalformed, ec ? "cannot read the file size" : why);
 
   pcl::PCLPointCloud2 blob;
   {
