@@ -1,15 +1,22 @@
 // PCD reading and writing through PCL, converted to cpatch's own cloud type.
 #include "cpatch/pcl/pcd_io.hpp"
 
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/common/io.h>
 #include <pcl/console/print.h>
 #include <pcl/io/pcd_io.h>
 
@@ -43,50 +50,129 @@ double read_scalar(const pcl::PCLPointCloud2& c, const pcl::PCLPointField& f, st
   }
 }
 
-/// Checks the header's shape before PCL sees the file: PCL 1.13's reader
-/// crashes on some files that are no PCD at all (text without a header).
-/// Requires, before DATA, only comments and known keywords, FIELDS / SIZE /
-/// TYPE (/ COUNT) of one length, WIDTH, HEIGHT, POINTS, and a known DATA kind.
-bool plausible_header(const std::string& path, std::string* why) {
-  std::ifstream in(path, std::ios::binary);
+/// What a PCD header claims, as read by parse_header.
+struct HeaderClaims {
+  std::size_t fields = 0, types = 0;
+  std::vector<long> sizes, counts, width, height, points;
+  std::string kind;               ///< ascii, binary or binary_compressed
+  std::uintmax_t data_offset = 0;  ///< where the data starts
+};
+
+/// Reads every remaining word of `ls` as a whole integer in [lo, hi].
+bool read_ints(std::istringstream& ls, long lo, long hi, std::vector<long>* out) {
+  out->clear();
+  for (std::string w; ls >> w;) {
+    char* end = nullptr;
+    errno = 0;
+    const long v = std::strtol(w.c_str(), &end, 10);
+    if (end == w.c_str() || *end != '\0' || errno == ERANGE || v < lo || v > hi) return false;
+    out->push_back(v);
+  }
+  return !out->empty();
+}
+
+/// Parses the header up to DATA strictly: only comments and known keywords,
+/// each at most once, numbers that are whole integers (SIZE 1/2/4/8, COUNT
+/// >= 1). PCL's own parser takes "-4junk" as -4 and a missing number as 0,
+/// and readHeader then allocates POINTS * point_step bytes (16 GB for a
+/// negative SIZE) before anything can check it.
+bool parse_header(std::istream& in, HeaderClaims* h) {
+  std::set<std::string> seen;
   std::string line;
-  std::size_t fields = 0, sizes = 0, types = 0, counts = 0;
-  bool width = false, height = false, points = false;
-  auto words = [](std::istringstream& ls) {
-    std::size_t n = 0;
-    for (std::string w; ls >> w;) ++n;
-    return n;
-  };
   for (int k = 0; k < 64 && std::getline(in, line); ++k) {
     std::istringstream ls(line);
     std::string key;
     if (!(ls >> key) || key[0] == '#') continue;
+    if (key == "COLUMNS") key = "FIELDS";
+    if (!seen.insert(key).second) return false;
+    auto words = [&ls] { std::size_t n = 0; for (std::string w; ls >> w;) ++n; return n; };
+    bool ok = true;
     if (key == "VERSION" || key == "VIEWPOINT") continue;
-    if (key == "FIELDS" || key == "COLUMNS") fields = words(ls);
-    else if (key == "SIZE") sizes = words(ls);
-    else if (key == "TYPE") types = words(ls);
-    else if (key == "COUNT") counts = words(ls);
-    else if (key == "WIDTH") width = true;
-    else if (key == "HEIGHT") height = true;
-    else if (key == "POINTS") points = true;
+    if (key == "FIELDS") h->fields = words();
+    else if (key == "TYPE") h->types = words();
+    else if (key == "SIZE") ok = read_ints(ls, 1, 8, &h->sizes);
+    else if (key == "COUNT") ok = read_ints(ls, 1, 1L << 20, &h->counts);
+    else if (key == "WIDTH") ok = read_ints(ls, 0, 0xffffffffL, &h->width) && h->width.size() == 1;
+    else if (key == "HEIGHT") ok = read_ints(ls, 0, 0xffffffffL, &h->height) && h->height.size() == 1;
+    else if (key == "POINTS") ok = read_ints(ls, 0, 0xffffffffL, &h->points) && h->points.size() == 1;
     else if (key == "DATA") {
-      std::string kind;
-      ls >> kind;
-      if (kind != "ascii" && kind != "binary" && kind != "binary_compressed") break;
-      if (fields == 0 || sizes != fields || types != fields || (counts != 0 && counts != fields)) break;
-      if (!width || !points) break;
-      (void)height;  // optional in old files: PCL assumes 1
-      return true;
-    } else {
-      break;
-    }
+      ls >> h->kind;
+      const std::streamoff at = in.tellg();
+      h->data_offset = at < 0 ? 0 : std::uintmax_t(at);
+      return at >= 0;
+    } else ok = false;
+    if (!ok) return false;
   }
-  *why = "not a PCD file (no valid header: FIELDS, SIZE, TYPE, WIDTH, POINTS, DATA)";
   return false;
 }
 
+/// Checks the header before PCL sees the file: PCL 1.13's reader crashes on
+/// some files that are no PCD at all and allocates whatever the header
+/// claims. Requires FIELDS / SIZE / TYPE (/ COUNT) of one length, SIZE values
+/// of real types, WIDTH, POINTS, a known DATA kind, and data the file can hold.
+bool plausible_header(const std::string& path, std::uintmax_t file_size, std::string* why) {
+  std::ifstream in(path, std::ios::binary);
+  HeaderClaims h;
+  *why = "not a PCD file (no valid header: FIELDS, SIZE, TYPE, WIDTH, POINTS, DATA)";
+  if (!parse_header(in, &h)) return false;
+  if (h.kind != "ascii" && h.kind != "binary" && h.kind != "binary_compressed") return false;
+  if (h.fields == 0 || h.sizes.size() != h.fields || h.types != h.fields) return false;
+  if (!h.counts.empty() && h.counts.size() != h.fields) return false;
+  if (h.width.empty() || h.points.empty()) return false;  // HEIGHT is optional in old files: PCL assumes 1
+  std::uintmax_t step = 0;
+  for (std::size_t i = 0; i < h.fields; ++i) {
+    if (h.sizes[i] != 1 && h.sizes[i] != 2 && h.sizes[i] != 4 && h.sizes[i] != 8) return false;
+    step += std::uintmax_t(h.sizes[i]) * std::uintmax_t(h.counts.empty() ? 1 : h.counts[i]);
+  }
+  const std::uintmax_t grid = std::uintmax_t(h.width[0]) * std::uintmax_t(h.height.empty() ? 1 : h.height[0]);
+  const std::uintmax_t points = std::max(grid, std::uintmax_t(h.points[0]));
+  const std::uintmax_t bytes = points * step;
+  const std::uintmax_t body = file_size > h.data_offset ? file_size - h.data_offset : 0;
+  const bool fits = h.kind == "ascii" ? points <= body : h.kind == "binary" ? bytes <= body : bytes / 100 <= body;
+  if (fits && bytes < (std::uintmax_t(1) << 32)) return true;
+  *why = "the header claims " + std::to_string(points) + " points (" + std::to_string(bytes) +
+         " bytes), more than the file's " + std::to_string(body) + " data bytes hold";
+  return false;
+}
+
+/// True when `bytes` (and the field's own type size) from the field's offset lie inside a point.
 bool field_fits(const pcl::PCLPointCloud2& c, const pcl::PCLPointField& f, std::size_t bytes) {
-  return f.offset + bytes <= c.point_step;
+  const std::size_t own = static_cast<std::size_t>(pcl::getFieldSize(f.datatype));
+  return std::uint64_t(f.offset) + std::max(bytes, own) <= c.point_step;
+}
+
+/// Checks the field layout PCL derived from the header, before PCL reads the
+/// data. PCL 1.13's PCDReader::readHeader takes each field's offset and the
+/// point_step from the SIZE values (later COUNT lines recompute them from
+/// those) but each field's type from TYPE, and a second FIELDS line resets
+/// every type to FLOAT32 while the SIZE values stay; a negative SIZE or COUNT
+/// wraps the unsigned offsets. PCDReader::readBodyASCII then stores every
+/// value at point * point_step + offset + c * sizeof(type) without bounds
+/// checks: past the end of the data buffer (heap corruption that glibc
+/// reports later as "double free or corruption") or anywhere (segfault).
+/// Accept only what a consistent header gives: known types, COUNT >= 1, the
+/// fields packed in order, point_step their sum.
+bool consistent_layout(const pcl::PCLPointCloud2& c, std::string* why) {
+  std::uint64_t offset = 0;
+  for (const auto& f : c.fields) {
+    const int size = pcl::getFieldSize(f.datatype);
+    if (size == 0) {
+      *why = "field " + f.name + " has no valid SIZE/TYPE pair";
+      return false;
+    }
+    if (f.count < 1 || f.count > (1u << 20) || f.offset != offset) {
+      *why = "field " + f.name + " has an inconsistent layout (offset " + std::to_string(f.offset) + ", count " +
+             std::to_string(f.count) + "; SIZE, TYPE and COUNT disagree)";
+      return false;
+    }
+    offset += std::uint64_t(f.count) * std::uint64_t(size);
+  }
+  if (offset != c.point_step) {
+    *why = "the fields take " + std::to_string(offset) + " bytes a point, the header's SIZE and COUNT say " +
+           std::to_string(c.point_step);
+    return false;
+  }
+  return true;
 }
 
 }  // namespace
@@ -118,7 +204,8 @@ PcdReadResult read_pcd(const std::string& path, const PcdReadOptions& options) {
   if (!std::filesystem::is_regular_file(path, ec)) return fail(PcdStatus::kMalformed, "not a regular file");
   if (std::filesystem::file_size(path, ec) == 0 || ec) return fail(PcdStatus::kMalformed, "file is empty");
   std::string why;
-  if (!plausible_header(path, &why)) return fail(PcdStatus::kMalformed, why);
+  const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
+  if (ec || !plausible_header(path, file_size, &why)) return fail(PcdStatus::kMalformed, ec ? "cannot read the file size" : why);
 
   pcl::PCLPointCloud2 blob;
   {
@@ -138,6 +225,7 @@ PcdReadResult read_pcd(const std::string& path, const PcdReadOptions& options) {
         return fail(PcdStatus::kMalformed, "not a readable PCD file (PCL reader code " + std::to_string(code) + ")");
       }
       if (blob.fields.empty()) return fail(PcdStatus::kMalformed, "the header declares no FIELDS");
+      if (!consistent_layout(blob, &why)) return fail(PcdStatus::kMalformed, why);
       // PCL allocates what the header claims before reading: a 100-byte file
       // saying WIDTH 2000000000 would take gigabytes. The data must fit the file
       // (ascii: a point needs at least one byte; binary_compressed: LZF
