@@ -10,6 +10,8 @@
 ///   using Scalar = ...;  using State = ...;  static constexpr int kParams = P;
 ///   // Cost and normal equations at a state; false if not finite.
 ///   bool evaluate(const State&, NormalEquations<Scalar, P>&);
+///   // The cost alone (to verify a final step cheaply); false if not finite.
+///   bool evaluate_cost(const State&, Scalar& cost);
 ///   // The state moved by a parameter step.
 ///   State retract(const State&, const Eigen::Matrix<Scalar, P, 1>& step) const;
 ///   // Which parameters move, and the scale each step is compared with.
@@ -22,7 +24,11 @@
 /// success and grows on failure. It stops when the relative cost decrease,
 /// actual or predicted by the Gauss-Newton model, falls below the function
 /// tolerance, when every step is below the parameter tolerance relative to
-/// the problem's scale, or when the cost vanishes.
+/// the problem's scale, or when the cost vanishes. A step after which the
+/// next predicted decrease, extrapolated from the last two, would be far
+/// below the tolerance is verified with the cost alone and ends the loop;
+/// the normal equations returned are then those one (negligible) step
+/// before the returned state, with the returned state's cost.
 
 #include <algorithm>
 #include <array>
@@ -112,6 +118,7 @@ LmSummary<typename Problem::Scalar> levenberg_marquardt(
   const S ftol = std::max(S(settings.function_tolerance), S(100) * eps);
   const S xtol = std::max(S(settings.parameter_tolerance), S(10) * eps);
   NormalEquations<S, P> trial_ne;
+  S previous_predicted = S(0);  // predicted decrease of the last accepted step (0: none yet)
   Eigen::Matrix<S, P, 1> step;
   for (int it = 1; it <= settings.max_iterations; ++it) {
     summary.iterations = it;
@@ -134,12 +141,32 @@ LmSummary<typename Problem::Scalar> levenberg_marquardt(
       return summary;
     }
     typename Problem::State trial = problem.retract(state, step);
+    // Near the minimum the predicted decreases shrink by a steady factor
+    // from step to step. When the one after this step, extrapolated with
+    // that factor, is far below the function tolerance, this step is the
+    // last: verify it with the cost alone (no Jacobian) and stop. The normal
+    // equations then stay those of the previous state, one step of
+    // negligible size (predicted decrease < sqrt(ftol / 10) of the cost)
+    // away.
+    if (previous_predicted > S(0) && lambda <= S(1e-2) &&
+        predicted * predicted <= S(0.1) * ftol * ne.cost * previous_predicted) {
+      S trial_cost = S(0);
+      if (problem.evaluate_cost(trial, trial_cost) && trial_cost < ne.cost &&
+          ne.cost - trial_cost >= S(0.5) * predicted) {
+        state = trial;
+        ne.cost = summary.final_cost = trial_cost;
+        summary.termination = trial_cost <= tiny_cost ? LmTermination::kZeroCost : LmTermination::kFunctionTolerance;
+        return summary;
+      }
+      // The model did not predict the step well: evaluate it fully below.
+    }
     const bool ok = problem.evaluate(trial, trial_ne);
     if (ok && trial_ne.cost < ne.cost) {
       const S decrease = (ne.cost - trial_ne.cost) / ne.cost;
       state = trial;
       ne = trial_ne;
       summary.final_cost = ne.cost;
+      previous_predicted = predicted;
       lambda = std::max(lambda / S(settings.lambda_factor), S(1e-12));
       if (ne.cost <= tiny_cost) {
         summary.termination = LmTermination::kZeroCost;
@@ -158,6 +185,7 @@ LmSummary<typename Problem::Scalar> levenberg_marquardt(
         summary.termination = LmTermination::kParameterTolerance;
         return summary;
       }
+      previous_predicted = S(0);
       lambda *= S(settings.lambda_factor);
       if (lambda > S(1e16)) {
         summary.termination = LmTermination::kNoProgress;

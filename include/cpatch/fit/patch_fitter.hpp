@@ -77,6 +77,18 @@ class ParaboloidProblem {
                                     jacobian_out);
   }
 
+  /// The cost alone at `s` (what evaluate() would put in ne.cost).
+  bool evaluate_cost(const State& s, S& cost) {
+    if (options_.residual == ResidualKind::kGeometric) {
+      NormalEquations<S, P> ne;
+      const bool ok = evaluate_geometric<S, P>(set_, model_, s, n0_, options_.robust_loss, S(options_.robust_scale),
+                                               ne, nullptr);
+      cost = ne.cost;
+      return ok;
+    }
+    return evaluate_algebraic_cost<S>(set_, model_, s, options_.robust_loss, S(options_.robust_scale), cost);
+  }
+
   State retract(const State& s, const Eigen::Matrix<S, P, 1>& step) const {
     State out = s;
     out.k += model_.curvature_map * step.template head<2>();

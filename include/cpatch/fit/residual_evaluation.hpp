@@ -42,6 +42,30 @@ struct ResidualScratch {
   ArrayX<S> xl, yl, zl;  ///< local coordinates of the points
 };
 
+
+namespace detail {
+
+/// rho(r^2) of the robust losses (see RobustLoss), per lane.
+template <typename S, int L>
+Eigen::Array<S, L, 1> robust_rho(const Eigen::Array<S, L, 1>& r2, RobustLoss loss, S c) {
+  using V = Eigen::Array<S, L, 1>;
+  const V c2 = V::Constant(c * c);
+  if (loss == RobustLoss::kHuber) return (r2 <= c2).select(r2, V(S(2) * c * r2.sqrt() - c2));
+  return c2 * (S(1) + r2 / c2).log();
+}
+
+/// sqrt(rho'(r^2)): the IRLS scale of a row and its residual.
+template <typename S, int L>
+Eigen::Array<S, L, 1> robust_sqrt_weight(const Eigen::Array<S, L, 1>& r2, RobustLoss loss, S c) {
+  using V = Eigen::Array<S, L, 1>;
+  if (loss == RobustLoss::kHuber) {
+    return (r2 <= V::Constant(c * c)).select(V::Ones(), V((c / r2.sqrt().max(std::numeric_limits<S>::min())).sqrt()));
+  }
+  return (S(1) + r2 / V::Constant(c * c)).rsqrt();
+}
+
+}  // namespace detail
+
 /// Cost, J^T J and J^T r of the algebraic residual at `state` (P = 6 for the
 /// normal-line centre, 8 for a free centre; `n0` is the fixed normal line's
 /// direction). Returns false if the cost is not finite.
@@ -51,11 +75,24 @@ struct ResidualScratch {
 /// normal equations never touch memory, and the sums have a fixed order, so
 /// results are identical from run to run. With `jacobian_out` the weighted
 /// rows are also stored (tests use it).
+///
+/// The kernel works with half the local gradient, e = g_l / 2 = K q_l - e_z,
+/// and v = R^T Sigma R e = u_l / 2, so that s = e . v = sigma^2 / 4 and, with
+/// w = 1 / sqrt(s) and G = r w (= f / (2 s)), every column reduces to
+///
+///     dr/da_j   = sum_i A_ij q_i (q_i / 2 - G v_i) w
+///     dr/dd     = (e x q_l - G (e x v + (K v) x q_l)) w
+///     dr/dt     = (G (K v) . m - e . m) w,      dr/dtau_j = (G k_j v_j - e_j) w
+///
+/// (the formulas at the top of this file with the factors of 2 cancelled;
+/// for the paraboloids e_z = -1 and the z part of the rotation column
+/// factors into (kx - ky) (x y - G (x v_y + y v_x))).
 namespace detail {
 
 /// The fused kernel; kHasKz is false for the paraboloids (kz = 0), which
-/// removes a sixth of the arithmetic.
-template <typename S, int P, bool kHasKz>
+/// removes a sixth of the arithmetic. With kCostOnly it returns after the
+/// cost (the Levenberg-Marquardt loop verifies its last step that way).
+template <typename S, int P, bool kHasKz, bool kCostOnly>
 bool evaluate_algebraic_kernel(const PointSet<S>& set, const SurfaceModel<S>& model, const ModelState<S>& state,
                                const Vec3<S>& n0, RobustLoss loss, S loss_scale, NormalEquations<S, P>& ne,
                                Eigen::Matrix<S, Eigen::Dynamic, 8>* jacobian_out) {
@@ -65,13 +102,16 @@ bool evaluate_algebraic_kernel(const PointSet<S>& set, const SurfaceModel<S>& mo
   const Mat3<S>& R = state.rotation;
   const S kx = state.k.x(), ky = state.k.y(), kz = kHasKz ? state.k.z() : S(0);
   const Vec3<S> m = R.transpose() * n0;
+  const S kxmx = kx * m.x(), kymy = ky * m.y(), kzmz = kz * m.z(), kdiff = kx - ky;
   const auto& A = model.curvature_map;
   constexpr int kPairs = P * (P + 1) / 2;
   V acc_jtj[kPairs], acc_jtr[P], acc_cost = V::Zero();
-  for (auto& a : acc_jtj) a.setZero();
-  for (auto& a : acc_jtr) a.setZero();
+  if constexpr (!kCostOnly) {
+    for (auto& a : acc_jtj) a.setZero();
+    for (auto& a : acc_jtr) a.setZero();
+  }
   const int padded = set.padded_size();
-  if (jacobian_out && jacobian_out->rows() < padded) jacobian_out->resize(padded, 8);
+  if (!kCostOnly && jacobian_out && jacobian_out->rows() < padded) jacobian_out->resize(padded, 8);
 
   for (int b = 0; b < padded; b += L) {
     const V dx = V::Map(set.x.data() + b) - state.apex.x();
@@ -80,94 +120,108 @@ bool evaluate_algebraic_kernel(const PointSet<S>& set, const SurfaceModel<S>& mo
     const V xl = R(0, 0) * dx + R(1, 0) * dy + R(2, 0) * dz;
     const V yl = R(0, 1) * dx + R(1, 1) * dy + R(2, 1) * dz;
     const V zl = R(0, 2) * dx + R(1, 2) * dy + R(2, 2) * dz;
-    const V glx = S(2) * kx * xl, gly = S(2) * ky * yl;
-    const V glz = kHasKz ? V(S(2) * kz * zl - S(2)) : V::Constant(S(-2));
-    const V gx = R(0, 0) * glx + R(0, 1) * gly + R(0, 2) * glz;
-    const V gy = R(1, 0) * glx + R(1, 1) * gly + R(1, 2) * glz;
-    const V gz = R(2, 0) * glx + R(2, 1) * gly + R(2, 2) * glz;
+    const V ex = kx * xl, ey = ky * yl;
+    // a = R e (sensor frame), then v = R^T Sigma a.
+    V ax, ay, az, ez;
+    if constexpr (kHasKz) {
+      ez = kz * zl - S(1);
+      ax = R(0, 0) * ex + R(0, 1) * ey + R(0, 2) * ez;
+      ay = R(1, 0) * ex + R(1, 1) * ey + R(1, 2) * ez;
+      az = R(2, 0) * ex + R(2, 1) * ey + R(2, 2) * ez;
+    } else {
+      ax = R(0, 0) * ex + R(0, 1) * ey - R(0, 2);
+      ay = R(1, 0) * ex + R(1, 1) * ey - R(1, 2);
+      az = R(2, 0) * ex + R(2, 1) * ey - R(2, 2);
+    }
     const V sxx = V::Map(set.sxx.data() + b), sxy = V::Map(set.sxy.data() + b), sxz = V::Map(set.sxz.data() + b);
     const V syy = V::Map(set.syy.data() + b), syz = V::Map(set.syz.data() + b), szz = V::Map(set.szz.data() + b);
-    const V ux = sxx * gx + sxy * gy + sxz * gz;  // u = Sigma g, sensor frame
-    const V uy = sxy * gx + syy * gy + syz * gz;
-    const V uz = sxz * gx + syz * gy + szz * gz;
-    const V ulx = R(0, 0) * ux + R(1, 0) * uy + R(2, 0) * uz;  // u_l = R^T u
-    const V uly = R(0, 1) * ux + R(1, 1) * uy + R(2, 1) * uz;
-    const V ulz = R(0, 2) * ux + R(1, 2) * uy + R(2, 2) * uz;
-    V inv = (gx * ux + gy * uy + gz * uz).rsqrt() * V::Map(set.valid.data() + b);  // 0 on padding
-    const V f = kHasKz ? V(kx * xl * xl + ky * yl * yl + kz * zl * zl - S(2) * zl)
-                       : V(kx * xl * xl + ky * yl * yl - S(2) * zl);
-    V r = f * inv;
-    const V h = S(0.5) * r * inv;  // f / (2 sigma^2)
-    if (loss != RobustLoss::kNone) {
-      const V r2 = r.square(), c2 = V::Constant(loss_scale * loss_scale);
-      V rho, w;
-      if (loss == RobustLoss::kHuber) {
-        const V a = r2.sqrt();
-        rho = (r2 <= c2).select(r2, S(2) * loss_scale * a - c2);
-        w = (r2 <= c2).select(V::Ones(), (loss_scale / a.max(std::numeric_limits<S>::min())).sqrt());
-      } else {
-        rho = c2 * (S(1) + r2 / c2).log();
-        w = (S(1) + r2 / c2).rsqrt();
-      }
-      acc_cost += rho * V::Map(set.valid.data() + b);
-      r *= w;
-      inv *= w;  // scales every Jacobian column below
-    } else {
-      acc_cost += r.square();
-    }
-    // Jacobian columns (see the derivation at the top of this file), with
-    // (K u_l)_i = k_i u_i and the kz terms only for spheres and cylinders.
-    const V kux = kx * ulx, kuy = ky * uly;
-    const V h4 = S(4) * h;
-    const V bx = xl * (xl - h4 * ulx), by = yl * (yl - h4 * uly);
-    V J[P];
-    V rot_x = (gly * zl - glz * yl) - h * (S(2) * (gly * ulz - glz * uly) + S(4) * (kuy * zl));
-    V rot_y = (glz * xl - glx * zl) - h * (S(2) * (glz * ulx - glx * ulz) - S(4) * (kux * zl));
-    const V rot_z = (glx * yl - gly * xl) - h * (S(2) * (glx * uly - gly * ulx) + S(4) * (kux * yl - kuy * xl));
+    const V bx = sxx * ax + sxy * ay + sxz * az;
+    const V by = sxy * ax + syy * ay + syz * az;
+    const V bz = sxz * ax + syz * ay + szz * az;
+    const V vx = R(0, 0) * bx + R(1, 0) * by + R(2, 0) * bz;
+    const V vy = R(0, 1) * bx + R(1, 1) * by + R(2, 1) * bz;
+    const V vz = R(0, 2) * bx + R(1, 2) * by + R(2, 2) * bz;
+    V s, f2;  // sigma^2 / 4 and f / 2
     if constexpr (kHasKz) {
-      const V kuz = kz * ulz;
-      const V bz = zl * (zl - h4 * ulz);
-      J[0] = (A(0, 0) * bx + A(1, 0) * by + A(2, 0) * bz) * inv;
-      J[1] = (A(0, 1) * bx + A(1, 1) * by + A(2, 1) * bz) * inv;
-      rot_x += h4 * kuz * yl;
-      rot_y -= h4 * kuz * xl;
-      if constexpr (P == 6) {
-        J[5] = (h4 * (kux * m.x() + kuy * m.y() + kuz * m.z()) - (glx * m.x() + gly * m.y() + glz * m.z())) * inv;
-      } else {
-        J[5] = (h4 * kux - glx) * inv;
-        J[6] = (h4 * kuy - gly) * inv;
-        J[7] = (h4 * kuz - glz) * inv;
-      }
+      s = ex * vx + ey * vy + ez * vz;
+      f2 = S(0.5) * (ex * xl + ey * yl + kz * zl * zl) - zl;
     } else {
-      J[0] = (A(0, 0) * bx + A(1, 0) * by) * inv;
-      J[1] = (A(0, 1) * bx + A(1, 1) * by) * inv;
-      if constexpr (P == 6) {
-        J[5] = (h4 * (kux * m.x() + kuy * m.y()) - (glx * m.x() + gly * m.y() + glz * m.z())) * inv;
+      s = ex * vx + ey * vy - vz;
+      f2 = S(0.5) * (ex * xl + ey * yl) - zl;
+    }
+    const V w = s.rsqrt() * V::Map(set.valid.data() + b);  // 0 on padding
+    V r = f2 * w;
+    if constexpr (kCostOnly) {
+      if (loss == RobustLoss::kNone) {
+        acc_cost += r.square();
       } else {
-        J[5] = (h4 * kux - glx) * inv;
-        J[6] = (h4 * kuy - gly) * inv;
-        J[7] = -glz * inv;
+        acc_cost += robust_rho(V(r.square()), loss, loss_scale) * V::Map(set.valid.data() + b);
       }
-    }
-    J[2] = rot_x * inv;
-    J[3] = rot_y * inv;
-    J[4] = rot_z * inv;
-    int k = 0;
-    for (int i = 0; i < P; ++i) {
-      acc_jtr[i] += J[i] * r;
-      for (int j = i; j < P; ++j) acc_jtj[k++] += J[i] * J[j];
-    }
-    if (jacobian_out) {
-      for (int i = 0; i < P; ++i) jacobian_out->col(i).template segment<L>(b) = J[i].matrix();
+      continue;
+    } else {
+      const V G = r * w;  // f / (2 s): the weight's derivative term
+      V wj = w;           // scale of the Jacobian row
+      if (loss != RobustLoss::kNone) {
+        const V r2 = r.square();
+        acc_cost += robust_rho(r2, loss, loss_scale) * V::Map(set.valid.data() + b);
+        const V wt = robust_sqrt_weight(r2, loss, loss_scale);
+        r *= wt;
+        wj *= wt;  // scales every Jacobian column below
+      } else {
+        acc_cost += r.square();
+      }
+      const V Gvx = G * vx, Gvy = G * vy;
+      const V qx = xl * (S(0.5) * xl - Gvx), qy = yl * (S(0.5) * yl - Gvy);
+      const V rot_z = (xl * yl - G * (xl * vy + yl * vx)) * (kdiff * wj);
+      V J[P];
+      if constexpr (kHasKz) {
+        const V Gvz = G * vz, qz = zl * (S(0.5) * zl - Gvz);
+        J[0] = (A(0, 0) * qx + A(1, 0) * qy + A(2, 0) * qz) * wj;
+        J[1] = (A(0, 1) * qx + A(1, 1) * qy + A(2, 1) * qz) * wj;
+        J[2] = ((ey * zl - ez * yl) - G * (ey * vz - ez * vy + ky * vy * zl - kz * vz * yl)) * wj;
+        J[3] = ((ez * xl - ex * zl) - G * (ez * vx - ex * vz + kz * vz * xl - kx * vx * zl)) * wj;
+        if constexpr (P == 6) {
+          J[5] = (G * (kxmx * vx + kymy * vy + kzmz * vz) - (ex * m.x() + ey * m.y() + ez * m.z())) * wj;
+        } else {
+          J[5] = (kx * Gvx - ex) * wj;
+          J[6] = (ky * Gvy - ey) * wj;
+          J[7] = (kz * Gvz - ez) * wj;
+        }
+      } else {
+        J[0] = (A(0, 0) * qx + A(1, 0) * qy) * wj;
+        J[1] = (A(0, 1) * qx + A(1, 1) * qy) * wj;
+        J[2] = ((ey * zl + yl) - G * (ey * vz + vy + ky * vy * zl)) * wj;
+        J[3] = (G * (vx + ex * vz + kx * vx * zl) - (xl + ex * zl)) * wj;
+        if constexpr (P == 6) {
+          J[5] = (G * (kxmx * vx + kymy * vy) - (ex * m.x() + ey * m.y() - m.z())) * wj;
+        } else {
+          J[5] = (kx * Gvx - ex) * wj;
+          J[6] = (ky * Gvy - ey) * wj;
+          J[7] = wj;
+        }
+      }
+      J[4] = rot_z;
+      int k = 0;
+      for (int i = 0; i < P; ++i) {
+        acc_jtr[i] += J[i] * r;
+        for (int j = i; j < P; ++j) acc_jtj[k++] += J[i] * J[j];
+      }
+      if (jacobian_out) {
+        for (int i = 0; i < P; ++i) jacobian_out->col(i).template segment<L>(b) = J[i].matrix();
+      }
     }
   }
   ne.cost = acc_cost.sum();
-  int k = 0;
-  for (int i = 0; i < P; ++i) {
-    ne.jtr[i] = acc_jtr[i].sum();
-    for (int j = i; j < P; ++j) ne.jtj(i, j) = ne.jtj(j, i) = acc_jtj[k++].sum();
+  if constexpr (kCostOnly) {
+    return std::isfinite(ne.cost);
+  } else {
+    int k = 0;
+    for (int i = 0; i < P; ++i) {
+      ne.jtr[i] = acc_jtr[i].sum();
+      for (int j = i; j < P; ++j) ne.jtj(i, j) = ne.jtj(j, i) = acc_jtj[k++].sum();
+    }
+    return std::isfinite(ne.cost) && ne.jtj.allFinite() && ne.jtr.allFinite();
   }
-  return std::isfinite(ne.cost) && ne.jtj.allFinite() && ne.jtr.allFinite();
 }
 
 }  // namespace detail
@@ -178,9 +232,27 @@ bool evaluate_algebraic(const PointSet<S>& set, const SurfaceModel<S>& model, co
                         Eigen::Matrix<S, Eigen::Dynamic, 8>* jacobian_out = nullptr) {
   static_assert(P == 6 || P == 8, "6 parameters (apex on the normal line) or 8 (free apex)");
   if (is_paraboloid(model.type)) {
-    return detail::evaluate_algebraic_kernel<S, P, false>(set, model, state, n0, loss, loss_scale, ne, jacobian_out);
+    return detail::evaluate_algebraic_kernel<S, P, false, false>(set, model, state, n0, loss, loss_scale, ne,
+                                                                 jacobian_out);
   }
-  return detail::evaluate_algebraic_kernel<S, P, true>(set, model, state, n0, loss, loss_scale, ne, jacobian_out);
+  return detail::evaluate_algebraic_kernel<S, P, true, false>(set, model, state, n0, loss, loss_scale, ne,
+                                                              jacobian_out);
+}
+
+/// The cost alone (sum of rho(r_i^2)), bit-identical to evaluate_algebraic's;
+/// about a quarter of its arithmetic. Returns false if it is not finite.
+template <typename S>
+bool evaluate_algebraic_cost(const PointSet<S>& set, const SurfaceModel<S>& model, const ModelState<S>& state,
+                             RobustLoss loss, S loss_scale, S& cost) {
+  NormalEquations<S, 6> ne;  // only .cost is written
+  const Vec3<S> unused = Vec3<S>::UnitZ();
+  const bool ok = is_paraboloid(model.type)
+                      ? detail::evaluate_algebraic_kernel<S, 6, false, true>(set, model, state, unused, loss,
+                                                                            loss_scale, ne, nullptr)
+                      : detail::evaluate_algebraic_kernel<S, 6, true, true>(set, model, state, unused, loss,
+                                                                           loss_scale, ne, nullptr);
+  cost = ne.cost;
+  return ok;
 }
 
 /// The points' coordinates in the frame of `state` (first `size` entries of
