@@ -86,7 +86,14 @@ Bound<S> quad_from_moments(const Xs& xs, const Ys& ys, S mx, S my, S spin, S lam
 template <typename S>
 BoundaryFit<S> fit_boundary(const ArrayX<S>& x, const ArrayX<S>& y, int n, SurfaceType type,
                             std::optional<BoundType> forced, S fraction) {
-  const S lambda = std::sqrt(S(2)) * erf_inverse(fraction);
+  // sqrt(2) erfinv(fraction), cached per thread: the fraction rarely changes
+  // and the inverse costs a log, two erf and two exp.
+  thread_local S cached_fraction = S(-1), cached_lambda = S(0);
+  if (fraction != cached_fraction) {
+    cached_lambda = std::sqrt(S(2)) * erf_inverse(fraction);
+    cached_fraction = fraction;
+  }
+  const S lambda = cached_lambda;
   const S floor = S(1e-9);  // keeps sizes positive for degenerate spreads
   BoundaryFit<S> out;
   const auto xs = x.head(n), ys = y.head(n);

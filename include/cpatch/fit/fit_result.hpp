@@ -47,11 +47,14 @@ struct FitResult {
 
   Patch<S> patch;  ///< meaningful when ok()
   /// First-order covariance of the fitted parameters, (J^T W J)^-1 at the
-  /// solution (see CovarianceIndex). It trusts the sensor model's scale;
+  /// solution (see CovarianceIndex). When the solver verified its last step
+  /// by the cost alone, J is that of the state one step before, a step whose
+  /// predicted cost decrease was below sqrt(function_tolerance / 10) of the
+  /// cost (far below a standard deviation in every parameter). It trusts the sensor model's scale;
   /// multiply by reduced_chi_square() to use the observed scatter instead.
   Eigen::Matrix<S, 8, 8> covariance = Eigen::Matrix<S, 8, 8>::Zero();
 
-  int iterations = 0;     ///< Levenberg-Marquardt iterations (accepted and rejected)
+  int iterations = 0;     ///< Levenberg-Marquardt iterations (accepted and rejected steps computed)
   S initial_cost = S(0);  ///< sum of squared weighted residuals at the start (after the analytic initialisation)
   S final_cost = S(0);    ///< same at the solution
   int points_used = 0;    ///< points in the fit

@@ -68,6 +68,61 @@ struct LmSummary {
 
 namespace detail {
 
+/// In-place Cholesky factor (lower triangle) of a small SPD matrix; false
+/// when a pivot is not positive (or not finite). Plain loops: Eigen's LLT
+/// costs several times more at these sizes.
+template <typename S, int P>
+bool small_cholesky(Eigen::Matrix<S, P, P>& A) {
+  for (int j = 0; j < P; ++j) {
+    S d = A(j, j);
+    for (int k = 0; k < j; ++k) d -= A(j, k) * A(j, k);
+    if (!(d > S(0)) || !std::isfinite(d)) return false;
+    const S l = std::sqrt(d);
+    A(j, j) = l;
+    const S inv = S(1) / l;
+    for (int i = j + 1; i < P; ++i) {
+      S x = A(i, j);
+      for (int k = 0; k < j; ++k) x -= A(i, k) * A(j, k);
+      A(i, j) = x * inv;
+    }
+  }
+  return true;
+}
+
+/// Solves L L^T x = b with the factor from small_cholesky.
+template <typename S, int P>
+void small_cholesky_solve(const Eigen::Matrix<S, P, P>& L, Eigen::Matrix<S, P, 1>& x) {
+  for (int i = 0; i < P; ++i) {
+    S v = x[i];
+    for (int k = 0; k < i; ++k) v -= L(i, k) * x[k];
+    x[i] = v / L(i, i);
+  }
+  for (int i = P - 1; i >= 0; --i) {
+    S v = x[i];
+    for (int k = i + 1; k < P; ++k) v -= L(k, i) * x[k];
+    x[i] = v / L(i, i);
+  }
+}
+
+}  // namespace detail
+
+/// The inverse of a small symmetric positive definite matrix; false (and
+/// `inv` untouched) when it is not numerically positive definite.
+template <typename S, int P>
+bool spd_inverse(const Eigen::Matrix<S, P, P>& A, Eigen::Matrix<S, P, P>& inv) {
+  Eigen::Matrix<S, P, P> L = A;
+  if (!detail::small_cholesky(L)) return false;
+  for (int j = 0; j < P; ++j) {
+    Eigen::Matrix<S, P, 1> e = Eigen::Matrix<S, P, 1>::Unit(j);
+    detail::small_cholesky_solve(L, e);
+    inv.col(j) = e;
+  }
+  inv = (S(0.5) * (inv + inv.transpose())).eval();
+  return true;
+}
+
+namespace detail {
+
 /// Solves the damped system on the free parameters; returns false when it is
 /// singular even with damping. Masked parameters get a zero step.
 template <typename S, int P>
@@ -87,9 +142,9 @@ bool damped_step(const NormalEquations<S, P>& ne, const std::array<bool, static_
   }
   // J^T J is positive semidefinite and the damping makes it definite on the
   // free parameters, so Cholesky suffices (and is cheaper than pivoted LDLT).
-  const Eigen::LLT<Eigen::Matrix<S, P, P>> llt(A);
-  if (llt.info() != Eigen::Success) return false;
-  step = llt.solve(b);
+  if (!small_cholesky(A)) return false;
+  step = b;
+  small_cholesky_solve(A, step);
   return step.allFinite();
 }
 

@@ -122,13 +122,8 @@ class ParaboloidProblem {
         A(j, j) = S(1);
       }
     }
-    // A small fixed-size SPD inverse: through Cholesky, one column at a time
-    // (a matrix right-hand side would take Eigen's blocked TRSM path).
-    const Eigen::LLT<Eigen::Matrix<S, P, P>> llt(A);
     Eigen::Matrix<S, P, P> cov = Eigen::Matrix<S, P, P>::Zero();
-    if (llt.info() == Eigen::Success) {
-      for (int j = 0; j < P; ++j) cov.col(j) = llt.solve(Eigen::Matrix<S, P, 1>::Unit(j));
-    }
+    if (!spd_inverse(A, cov)) cov.setZero();
     for (int j = 0; j < P; ++j) {
       if (!free_[j]) {
         cov.row(j).setZero();
@@ -143,7 +138,10 @@ class ParaboloidProblem {
     } else {
       T.template block<3, 3>(5, 5).setIdentity();
     }
-    return T * cov * T.transpose();
+    // Coefficient-wise products: Eigen's general (blocked) product costs
+    // several times more at these sizes.
+    const Eigen::Matrix<S, 8, P> Tc = T.lazyProduct(cov);
+    return Tc.lazyProduct(T.transpose());
   }
 
  private:
@@ -169,11 +167,27 @@ void change_frame(ModelState<S>& s, Eigen::Matrix<S, 8, 8>& cov, const Mat3<S>& 
   const Vec3<S> k = s.k;
   s.k.template head<2>() = kmap * k.template head<2>();
   s.k.z() = kmap(0, 0) + kmap(0, 1) < S(0) ? -k.z() : k.z();  // kz flips with the frame, never swaps
-  Eigen::Matrix<S, 8, 8> Q = Eigen::Matrix<S, 8, 8>::Zero();
-  Q.template block<2, 2>(0, 0) = kmap;
-  Q.template block<3, 3>(2, 2) = M.transpose();
-  Q.template block<3, 3>(5, 5) = M.transpose();
-  cov = Q * cov * Q.transpose();
+  // cov <- Q cov Q^T for the block-diagonal Q = diag(kmap, M^T, M^T), block by block.
+  const int start[3] = {0, 2, 5};
+  Eigen::Matrix<S, 8, 8> out;
+  for (int bi = 0; bi < 3; ++bi) {
+    for (int bj = 0; bj < 3; ++bj) {
+      for (int i = 0; i < (bi == 0 ? 2 : 3); ++i) {
+        for (int j = 0; j < (bj == 0 ? 2 : 3); ++j) {
+          S sum = S(0);
+          for (int k = 0; k < (bi == 0 ? 2 : 3); ++k) {
+            const S qik = bi == 0 ? kmap(i, k) : M(k, i);
+            for (int l = 0; l < (bj == 0 ? 2 : 3); ++l) {
+              const S qjl = bj == 0 ? kmap(j, l) : M(l, j);
+              sum += qik * cov(start[bi] + k, start[bj] + l) * qjl;
+            }
+          }
+          out(start[bi] + i, start[bj] + j) = sum;
+        }
+      }
+    }
+  }
+  cov = out;
 }
 
 /// The frame turned +90 degrees about z (x' = y, y' = -x): curvatures swap.

@@ -31,21 +31,41 @@ enum class PlaneDegeneracy { kNone, kCoincident, kCollinear };
 template <typename S>
 PlaneDegeneracy fit_weighted_plane(PointSet<S>& set, const Vec3<S>& viewpoint, S min_spread_ratio,
                                    PlaneEstimate<S>& plane) {
-  const int n = set.size;
-  const auto w = (S(1) / (set.sxx.head(n) + set.syy.head(n) + set.szz.head(n))).eval();
-  const S wsum = w.sum();
-  const Vec3<S> mean((w * set.x.head(n)).sum() / wsum, (w * set.y.head(n)).sum() / wsum,
-                     (w * set.z.head(n)).sum() / wsum);
-  recentre(set, Vec3<S>(set.origin + mean));
-  const auto x = set.x.head(n), y = set.y.head(n), z = set.z.head(n);
+  // One pass over SIMD blocks for the weighted first and second moments
+  // about the current origin (a point of the set, so the second moments
+  // about the mean lose no precision to cancellation).
+  constexpr int L = detail::simd_lanes<S>();
+  using V = Eigen::Array<S, L, 1>;
+  V acc[10];
+  for (auto& a : acc) a.setZero();
+  for (int b = 0; b < set.padded_size(); b += L) {
+    const V w = V::Map(set.valid.data() + b) /
+                (V::Map(set.sxx.data() + b) + V::Map(set.syy.data() + b) + V::Map(set.szz.data() + b));
+    const V x = V::Map(set.x.data() + b), y = V::Map(set.y.data() + b), z = V::Map(set.z.data() + b);
+    const V wx = w * x, wy = w * y, wz = w * z;
+    acc[0] += w;
+    acc[1] += wx;
+    acc[2] += wy;
+    acc[3] += wz;
+    acc[4] += wx * x;
+    acc[5] += wy * y;
+    acc[6] += wz * z;
+    acc[7] += wx * y;
+    acc[8] += wx * z;
+    acc[9] += wy * z;
+  }
+  S sum[10];
+  for (int k = 0; k < 10; ++k) sum[k] = acc[k].sum();
+  const S wsum = sum[0];
+  const Vec3<S> mean(sum[1] / wsum, sum[2] / wsum, sum[3] / wsum);
   Mat3<S> scatter;
-  scatter(0, 0) = (w * x * x).sum();
-  scatter(1, 1) = (w * y * y).sum();
-  scatter(2, 2) = (w * z * z).sum();
-  scatter(0, 1) = scatter(1, 0) = (w * x * y).sum();
-  scatter(0, 2) = scatter(2, 0) = (w * x * z).sum();
-  scatter(1, 2) = scatter(2, 1) = (w * y * z).sum();
-  scatter /= wsum;
+  scatter(0, 0) = sum[4] / wsum - mean.x() * mean.x();
+  scatter(1, 1) = sum[5] / wsum - mean.y() * mean.y();
+  scatter(2, 2) = sum[6] / wsum - mean.z() * mean.z();
+  scatter(0, 1) = scatter(1, 0) = sum[7] / wsum - mean.x() * mean.y();
+  scatter(0, 2) = scatter(2, 0) = sum[8] / wsum - mean.x() * mean.z();
+  scatter(1, 2) = scatter(2, 1) = sum[9] / wsum - mean.y() * mean.z();
+  recentre(set, Vec3<S>(set.origin + mean));
 
   Eigen::SelfAdjointEigenSolver<Mat3<S>> eig;
   eig.computeDirect(scatter);

@@ -55,10 +55,12 @@ struct PointSet {
   }
   /// Fills the padding after `size` (call after changing `size`).
   void pad() {
-    const int n = size, m = padded_size() - size;
+    const int n = size, end = padded_size();
     valid.head(n).setOnes();
-    for (ArrayX<S>* a : {&x, &y, &z, &sxy, &sxz, &syz, &valid}) a->segment(n, m).setZero();
-    for (ArrayX<S>* a : {&sxx, &syy, &szz}) a->segment(n, m).setOnes();
+    for (int k = n; k < end; ++k) {
+      x[k] = y[k] = z[k] = sxy[k] = sxz[k] = syz[k] = valid[k] = S(0);
+      sxx[k] = syy[k] = szz[k] = S(1);
+    }
   }
   Vec3<S> point(int i) const { return {x[i], y[i], z[i]}; }
   Mat3<S> covariance(int i) const {
@@ -76,9 +78,19 @@ namespace detail {
 /// A covariance is usable when finite, symmetric positive semidefinite in
 /// the sense that its diagonal is positive and every 2x2 minor is >= 0.
 /// (A full eigen-check per point would cost more than the fit.)
+/// x * 0 is NaN exactly for NaN and +-Inf: one comparison checks a sum of them.
+template <typename S>
+bool all_finite3(S a, S b, S c) {
+  const S t = a * S(0) + b * S(0) + c * S(0);
+  return t == t;
+}
+
 template <typename S>
 bool usable_covariance(const Mat3<S>& c) {
-  if (!c.allFinite()) return false;
+  if (!(all_finite3(c(0, 0), c(0, 1), c(0, 2)) && all_finite3(c(1, 0), c(1, 1), c(1, 2)) &&
+        all_finite3(c(2, 0), c(2, 1), c(2, 2)))) {
+    return false;
+  }
   if (!(c(0, 0) > S(0) && c(1, 1) > S(0) && c(2, 2) > S(0))) return false;
   return c(0, 0) * c(1, 1) >= c(0, 1) * c(0, 1) && c(0, 0) * c(2, 2) >= c(0, 2) * c(0, 2) &&
          c(1, 1) * c(2, 2) >= c(1, 2) * c(1, 2);
@@ -105,15 +117,20 @@ GatherCounts gather_points(Span<const Vec3<P>> points, Span<const Mat3<S>> covar
   const int n = static_cast<int>(points.size());
   set.reserve(std::max(n, 1));
   set.size = 0;
+  // Coordinates are stored relative to the first kept point (which the
+  // stride below keeps), as they are read.
+  Vec3<S> origin = Vec3<S>::Zero();
   for (int i = 0; i < n; ++i) {
-    if (!points[i].allFinite()) continue;
-    const Vec3<S> p = points[i].template cast<S>();
+    const Vec3<P>& q = points[i];
+    if (!detail::all_finite3(q.x(), q.y(), q.z())) continue;
+    const Vec3<S> p = q.template cast<S>();
     const Mat3<S> c = !covariances.empty() ? covariances[i] : model ? covariance<S>(*model, p) : Mat3<S>::Identity();
     if (!detail::usable_covariance(c)) continue;
     const int k = set.size++;
-    set.x[k] = p.x();
-    set.y[k] = p.y();
-    set.z[k] = p.z();
+    if (k == 0) origin = p;
+    set.x[k] = p.x() - origin.x();
+    set.y[k] = p.y() - origin.y();
+    set.z[k] = p.z() - origin.z();
     set.sxx[k] = c(0, 0);
     set.sxy[k] = (c(0, 1) + c(1, 0)) / S(2);
     set.sxz[k] = (c(0, 2) + c(2, 0)) / S(2);
@@ -135,13 +152,7 @@ GatherCounts gather_points(Span<const Vec3<P>> points, Span<const Mat3<S>> covar
     set.size = max_points;
   }
   set.pad();
-  if (set.size > 0) {
-    // Relative coordinates keep float fits precise far from the sensor.
-    set.origin = Vec3<S>(set.x[0], set.y[0], set.z[0]);
-    set.x.head(set.size) -= set.origin.x();
-    set.y.head(set.size) -= set.origin.y();
-    set.z.head(set.size) -= set.origin.z();
-  }
+  set.origin = origin;  // relative coordinates keep float fits precise far from the sensor
   return counts;
 }
 

@@ -14,6 +14,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "cpatch/fit/levenberg_marquardt.hpp"
 #include "cpatch/fit/plane_fit.hpp"
 #include "cpatch/fit/residual_evaluation.hpp"
 #include "cpatch/fit/surface_model.hpp"
@@ -74,9 +75,9 @@ ModelState<S> quadric_initial_state(const PointSet<S>& set, const PlaneEstimate<
   Eigen::Matrix<S, 6, 6> A;
   Eigen::Matrix<S, 6, 1> b;
   accumulate_quadric_normal_equations(set, plane, A, b);
-  const Eigen::LLT<Eigen::Matrix<S, 6, 6>> llt(A);
-  if (llt.info() != Eigen::Success) return state;
-  const Eigen::Matrix<S, 6, 1> q = llt.solve(b);
+  if (!detail::small_cholesky(A)) return state;
+  Eigen::Matrix<S, 6, 1> q = b;
+  detail::small_cholesky_solve(A, q);
   if (!q.allFinite()) return state;
 
   // Principal curvatures and directions from the Hessian [[2a, b], [b, 2c]].

@@ -53,7 +53,32 @@ CoverageSummary<S> bound_coverage(const Patch<S>& patch, Span<const Vec3<P>> poi
     ++out.points_inside;
   }
   // Fraction of each cell inside the bound, from a 4x4 sample of its area.
+  // The sample coordinates repeat along rows and columns, so for the
+  // separable tests (circle, ellipse, rectangle) each coordinate's share of
+  // Bound::contains is computed once: tx[i] + ty[j] <= limit is exactly
+  // contains(x_i, y_j) (the same operations in the same order).
   constexpr int kSub = 4;
+  std::array<S, kMax * kSub> xs{}, ys{}, tx{}, ty{};
+  for (int i = 0; i < nx * kSub; ++i) xs[i] = lo.x() + (S(i / kSub) + (S(i % kSub) + S(0.5)) / S(kSub)) * sx;
+  for (int j = 0; j < ny * kSub; ++j) ys[j] = lo.y() + (S(j / kSub) + (S(j % kSub) + S(0.5)) / S(kSub)) * sy;
+  const auto& p = bound.params();
+  const bool separable = bound.type() != BoundType::kConvexQuad;
+  S limit = S(1);
+  auto share = [&](S c, S half, bool second) {
+    switch (bound.type()) {
+      case BoundType::kCircle: return c * c;
+      case BoundType::kEllipse: {
+        const S u = c / (second ? p[1] : p[0]);
+        return u * u;
+      }
+      default: return std::abs(c) <= half ? S(0) : S(2);  // rectangle: both inside iff sum <= 1
+    }
+  };
+  if (separable) {
+    if (bound.type() == BoundType::kCircle) limit = p[0] * p[0];
+    for (int i = 0; i < nx * kSub; ++i) tx[i] = share(xs[i], p[0], false);
+    for (int j = 0; j < ny * kSub; ++j) ty[j] = share(ys[j], p[1], true);
+  }
   const S per_area = S(out.points_inside) * sx * sy / bound.area();  // expected points in a full cell
   S area_total = S(0), area_covered = S(0);
   for (int iy = 0; iy < ny; ++iy) {
@@ -61,9 +86,8 @@ CoverageSummary<S> bound_coverage(const Patch<S>& patch, Span<const Vec3<P>> poi
       int inside = 0;
       for (int a = 0; a < kSub; ++a) {
         for (int b = 0; b < kSub; ++b) {
-          const S x = lo.x() + (S(ix) + (S(a) + S(0.5)) / S(kSub)) * sx;
-          const S y = lo.y() + (S(iy) + (S(b) + S(0.5)) / S(kSub)) * sy;
-          inside += bound.contains(x, y) ? 1 : 0;
+          const int i = ix * kSub + a, j = iy * kSub + b;
+          inside += (separable ? tx[i] + ty[j] <= limit : bound.contains(xs[i], ys[j])) ? 1 : 0;
         }
       }
       if (inside == 0) continue;
