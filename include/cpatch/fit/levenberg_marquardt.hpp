@@ -10,6 +10,8 @@
 ///   using Scalar = ...;  using State = ...;  static constexpr int kParams = P;
 ///   // Cost and normal equations at a state; false if not finite.
 ///   bool evaluate(const State&, NormalEquations<Scalar, P>&);
+///   // The cost alone (to verify a final step cheaply); false if not finite.
+///   bool evaluate_cost(const State&, Scalar& cost);
 ///   // The state moved by a parameter step.
 ///   State retract(const State&, const Eigen::Matrix<Scalar, P, 1>& step) const;
 ///   // Which parameters move, and the scale each step is compared with.
@@ -22,7 +24,11 @@
 /// success and grows on failure. It stops when the relative cost decrease,
 /// actual or predicted by the Gauss-Newton model, falls below the function
 /// tolerance, when every step is below the parameter tolerance relative to
-/// the problem's scale, or when the cost vanishes.
+/// the problem's scale, or when the cost vanishes. A step after which the
+/// next predicted decrease, extrapolated from the last two, would be far
+/// below the tolerance is verified with the cost alone and ends the loop;
+/// the normal equations returned are then those one (negligible) step
+/// before the returned state, with the returned state's cost.
 
 #include <algorithm>
 #include <array>
@@ -62,6 +68,61 @@ struct LmSummary {
 
 namespace detail {
 
+/// In-place Cholesky factor (lower triangle) of a small SPD matrix; false
+/// when a pivot is not positive (or not finite). Plain loops: Eigen's LLT
+/// costs several times more at these sizes.
+template <typename S, int P>
+bool small_cholesky(Eigen::Matrix<S, P, P>& A) {
+  for (int j = 0; j < P; ++j) {
+    S d = A(j, j);
+    for (int k = 0; k < j; ++k) d -= A(j, k) * A(j, k);
+    if (!(d > S(0)) || !std::isfinite(d)) return false;
+    const S l = std::sqrt(d);
+    A(j, j) = l;
+    const S inv = S(1) / l;
+    for (int i = j + 1; i < P; ++i) {
+      S x = A(i, j);
+      for (int k = 0; k < j; ++k) x -= A(i, k) * A(j, k);
+      A(i, j) = x * inv;
+    }
+  }
+  return true;
+}
+
+/// Solves L L^T x = b with the factor from small_cholesky.
+template <typename S, int P>
+void small_cholesky_solve(const Eigen::Matrix<S, P, P>& L, Eigen::Matrix<S, P, 1>& x) {
+  for (int i = 0; i < P; ++i) {
+    S v = x[i];
+    for (int k = 0; k < i; ++k) v -= L(i, k) * x[k];
+    x[i] = v / L(i, i);
+  }
+  for (int i = P - 1; i >= 0; --i) {
+    S v = x[i];
+    for (int k = i + 1; k < P; ++k) v -= L(k, i) * x[k];
+    x[i] = v / L(i, i);
+  }
+}
+
+}  // namespace detail
+
+/// The inverse of a small symmetric positive definite matrix; false (and
+/// `inv` untouched) when it is not numerically positive definite.
+template <typename S, int P>
+bool spd_inverse(const Eigen::Matrix<S, P, P>& A, Eigen::Matrix<S, P, P>& inv) {
+  Eigen::Matrix<S, P, P> L = A;
+  if (!detail::small_cholesky(L)) return false;
+  for (int j = 0; j < P; ++j) {
+    Eigen::Matrix<S, P, 1> e = Eigen::Matrix<S, P, 1>::Unit(j);
+    detail::small_cholesky_solve(L, e);
+    inv.col(j) = e;
+  }
+  inv = (S(0.5) * (inv + inv.transpose())).eval();
+  return true;
+}
+
+namespace detail {
+
 /// Solves the damped system on the free parameters; returns false when it is
 /// singular even with damping. Masked parameters get a zero step.
 template <typename S, int P>
@@ -81,9 +142,9 @@ bool damped_step(const NormalEquations<S, P>& ne, const std::array<bool, static_
   }
   // J^T J is positive semidefinite and the damping makes it definite on the
   // free parameters, so Cholesky suffices (and is cheaper than pivoted LDLT).
-  const Eigen::LLT<Eigen::Matrix<S, P, P>> llt(A);
-  if (llt.info() != Eigen::Success) return false;
-  step = llt.solve(b);
+  if (!small_cholesky(A)) return false;
+  step = b;
+  small_cholesky_solve(A, step);
   return step.allFinite();
 }
 
@@ -112,6 +173,7 @@ LmSummary<typename Problem::Scalar> levenberg_marquardt(
   const S ftol = std::max(S(settings.function_tolerance), S(100) * eps);
   const S xtol = std::max(S(settings.parameter_tolerance), S(10) * eps);
   NormalEquations<S, P> trial_ne;
+  S previous_predicted = S(0);  // predicted decrease of the last accepted step (0: none yet)
   Eigen::Matrix<S, P, 1> step;
   for (int it = 1; it <= settings.max_iterations; ++it) {
     summary.iterations = it;
@@ -134,12 +196,32 @@ LmSummary<typename Problem::Scalar> levenberg_marquardt(
       return summary;
     }
     typename Problem::State trial = problem.retract(state, step);
+    // Near the minimum the predicted decreases shrink by a steady factor
+    // from step to step. When the one after this step, extrapolated with
+    // that factor, is far below the function tolerance, this step is the
+    // last: verify it with the cost alone (no Jacobian) and stop. The normal
+    // equations then stay those of the previous state, one step of
+    // negligible size (predicted decrease < sqrt(ftol / 10) of the cost)
+    // away.
+    if (previous_predicted > S(0) && lambda <= S(1e-2) &&
+        predicted * predicted <= S(0.1) * ftol * ne.cost * previous_predicted) {
+      S trial_cost = S(0);
+      if (problem.evaluate_cost(trial, trial_cost) && trial_cost < ne.cost &&
+          ne.cost - trial_cost >= S(0.5) * predicted) {
+        state = trial;
+        ne.cost = summary.final_cost = trial_cost;
+        summary.termination = trial_cost <= tiny_cost ? LmTermination::kZeroCost : LmTermination::kFunctionTolerance;
+        return summary;
+      }
+      // The model did not predict the step well: evaluate it fully below.
+    }
     const bool ok = problem.evaluate(trial, trial_ne);
     if (ok && trial_ne.cost < ne.cost) {
       const S decrease = (ne.cost - trial_ne.cost) / ne.cost;
       state = trial;
       ne = trial_ne;
       summary.final_cost = ne.cost;
+      previous_predicted = predicted;
       lambda = std::max(lambda / S(settings.lambda_factor), S(1e-12));
       if (ne.cost <= tiny_cost) {
         summary.termination = LmTermination::kZeroCost;
@@ -158,6 +240,7 @@ LmSummary<typename Problem::Scalar> levenberg_marquardt(
         summary.termination = LmTermination::kParameterTolerance;
         return summary;
       }
+      previous_predicted = S(0);
       lambda *= S(settings.lambda_factor);
       if (lambda > S(1e16)) {
         summary.termination = LmTermination::kNoProgress;
