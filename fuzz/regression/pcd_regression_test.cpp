@@ -64,6 +64,14 @@ std::string write_temp(const std::string& name, const std::string& bytes) {
   return path;
 }
 
+/// Writes `bytes` as a temporary PCD file, expects read_pcd to refuse it
+/// with a message containing `words`, and removes the file.
+void expect_text_malformed(const std::string& name, const std::string& bytes, const std::string& words) {
+  const std::string path = write_temp(name, bytes);
+  expect_malformed(path, words);
+  std::remove(path.c_str());
+}
+
 // The layout check must keep what PCL writes: padding fields "_" and COUNT > 1.
 TEST(PcdRegression, PaddingAndCountedFieldsStillRead) {
   std::string data;
@@ -88,21 +96,19 @@ TEST(PcdRegression, PaddingAndCountedFieldsStillRead) {
 
 // A COUNT below 1 (PCL 1.13 would drop the field and go on).
 TEST(PcdRegression, FieldWithCountBelowOneIsMalformed) {
-  const std::string path = write_temp("cpatch_pcd_count0.pcd",
-                                      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 0 1\nWIDTH 2\nHEIGHT 2\n"
-                                      "POINTS 4\nDATA ascii\n1 2\n3 4\n5 6\n7 8\n");
-  expect_malformed(path, "not a PCD file");
-  std::remove(path.c_str());
+  expect_text_malformed("cpatch_pcd_count0.pcd",
+                        "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 0 1\nWIDTH 2\nHEIGHT 2\n"
+                        "POINTS 4\nDATA ascii\n1 2\n3 4\n5 6\n7 8\n",
+                        "not a PCD file");
 }
 
 // SIZE 1 with TYPE F is no PCL type (readHeader gives datatype 255): the
 // layout check PCL's result goes through after readHeader refuses it.
 TEST(PcdRegression, SizeTypePairWithoutTypeIsMalformed) {
-  const std::string path = write_temp("cpatch_pcd_size1f.pcd",
-                                      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 1\nTYPE F F F\nWIDTH 2\nHEIGHT 2\n"
-                                      "POINTS 4\nDATA ascii\n1 2 3\n3 4 5\n5 6 7\n7 8 9\n");
-  expect_malformed(path, "SIZE/TYPE");
-  std::remove(path.c_str());
+  expect_text_malformed("cpatch_pcd_size1f.pcd",
+                        "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 1\nTYPE F F F\nWIDTH 2\nHEIGHT 2\n"
+                        "POINTS 4\nDATA ascii\n1 2 3\n3 4 5\n5 6 7\n7 8 9\n",
+                        "SIZE/TYPE");
 }
 
 // The header checks must keep real frames readable (skipped without the data).

@@ -157,28 +157,22 @@ TEST(ClusterModels, SubsetSearchesMatchFullSearches) {
 }
 
 TEST(ClusterModels, NewOptionsAreValidated) {
-  std::string why;
+  // One bad field at a time on default options: refused, naming the field.
+  auto expect_refused = [](const char* field, auto set) {
+    ClusterModelOptions o;
+    set(o);
+    std::string why;
+    EXPECT_FALSE(o.validate(&why)) << field;
+    EXPECT_NE(why.find(field), std::string::npos) << why;
+  };
+  expect_refused("early_see_through_fraction", [](ClusterModelOptions& o) { o.early_see_through_fraction = 1.5; });
+  expect_refused("plane_keep_fraction", [](ClusterModelOptions& o) { o.plane_keep_fraction = -0.1; });
+  expect_refused("plane_keep_window", [](ClusterModelOptions& o) { o.plane_keep_window = 9; });
+  expect_refused("plane_keep_sigmas", [](ClusterModelOptions& o) { o.plane_keep_sigmas = -1; });
+  expect_refused("max_search_points", [](ClusterModelOptions& o) { o.max_search_points = 50; });
   ClusterModelOptions o;
-  o.early_see_through_fraction = 1.5;
-  EXPECT_FALSE(o.validate(&why));
-  EXPECT_NE(why.find("early_see_through_fraction"), std::string::npos);
-  o = {};
-  o.plane_keep_fraction = -0.1;
-  EXPECT_FALSE(o.validate(&why));
-  EXPECT_NE(why.find("plane_keep_fraction"), std::string::npos);
-  o = {};
-  o.plane_keep_window = 9;
-  EXPECT_FALSE(o.validate(&why));
-  EXPECT_NE(why.find("plane_keep_window"), std::string::npos);
-  o = {};
-  o.plane_keep_sigmas = -1;
-  EXPECT_FALSE(o.validate(&why));
-  EXPECT_NE(why.find("plane_keep_sigmas"), std::string::npos);
-  o = {};
-  o.max_search_points = 50;
-  EXPECT_FALSE(o.validate(&why));
-  EXPECT_NE(why.find("max_search_points"), std::string::npos);
   o.max_search_points = 0;  // all points
+  std::string why;
   EXPECT_TRUE(o.validate(&why)) << why;
 }
 
