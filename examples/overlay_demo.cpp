@@ -137,9 +137,9 @@ int main(int argc, char** argv) {
   for (std::size_t k = 0; k < set.candidates.size(); ++k) {
     const Candidate<double>& c = set.candidates[k];
     if (!localization.patches[k].fit.ok()) continue;  // no patch to draw
-    const viz::PatchStatus status = grasp.found() && static_cast<int>(k) == grasp.candidate
-                                        ? viz::PatchStatus::kSelected
-                                        : viz::patch_status(c.reason);
+    const PatchStatus status = grasp.found() && static_cast<int>(k) == grasp.candidate
+                                        ? PatchStatus::kSelected
+                                        : patch_status(c.reason);
     scene.patches.push_back({c.patch, status, static_cast<int>(k)});
     viz::append_patch(ply, c.patch, status);
   }

@@ -46,7 +46,7 @@ struct Fixture {
       Rp.col(0) = Rp.col(1).cross(Rp.col(2));
       const Patchd p(Surface<double>::elliptic_paraboloid(-2.0, -25.0), Bound<double>::ellipse(0.04, 0.025),
                      {Rp, truth.centre_sensor + truth.ring_radius_m * radial});
-      scene.patches.push_back({p, static_cast<viz::PatchStatus>(k % viz::kPatchStatusCount), k});
+      scene.patches.push_back({p, static_cast<PatchStatus>(k % kPatchStatusCount), k});
     }
     RigidTransformd grasp = scene.patches[0].patch.pose();
     scene.T_sensor_grasp = grasp;

@@ -97,7 +97,8 @@ int seed_count(const ValveTaskOptions& o, const ValveDetection& d) {
 
 RefineContext<double> context_for(const ValveTaskOptions& o, const ValveDetection& d, const KinematicChain& robot) {
   RefineContext<double> ctx;
-  ctx.object = ObjectModel<double>::circle(d.ring.centre, d.ring.normal, d.ring.radius);
+  ctx.object = d.tube_radius > 0 ? ObjectModel<double>::ring(d.ring.centre, d.ring.normal, d.ring.radius, d.tube_radius)
+                                 : ObjectModel<double>::circle(d.ring.centre, d.ring.normal, d.ring.radius);
   ctx.approach = o.approach;
   ctx.sensor = o.sensor;
   ctx.robot = &robot;

@@ -153,14 +153,6 @@ KinematicChain robot_from_args(const std::string& robot, const std::optional<std
 #endif
 }
 
-namespace {
-viz::PatchStatus viz_status(PatchStatus s) {
-  viz::PatchStatus v = viz::PatchStatus::kRejectedFit;
-  viz::parse_patch_status(to_string(s), &v);  // the same six names
-  return v;
-}
-}  // namespace
-
 bool write_valve_overlay_png(const OrganizedCloud& cloud, const ValveTaskResult& result, const std::string& path,
                              std::string* why) {
   const PinholeIntrinsics K = cloud.intrinsics.value_or(PinholeIntrinsics::kinect_vga());
@@ -175,7 +167,7 @@ bool write_valve_overlay_png(const OrganizedCloud& cloud, const ValveTaskResult&
   for (const ValveTaskValve& v : result.valves) {
     scene.circles.push_back(v.detection.ring);
     for (std::size_t k = 0; k < v.patches.size(); ++k) {
-      if (v.patches[k].fitted) scene.patches.push_back({v.patches[k].patch, viz_status(v.patches[k].status), static_cast<int>(k)});
+      if (v.patches[k].fitted) scene.patches.push_back({v.patches[k].patch, v.patches[k].status, static_cast<int>(k)});
     }
     if (v.grasp.found()) grasps.push_back(v.grasp.T_sensor_hand), ++found;
   }
@@ -200,7 +192,7 @@ bool write_valve_scene_ply(const OrganizedCloud& cloud, const ValveTaskResult& r
   for (const ValveTaskValve& v : result.valves) {
     viz::append_circle(ply, v.detection.ring);
     for (const ValveTaskPatch& p : v.patches) {
-      if (p.fitted) viz::append_patch(ply, p.patch, viz_status(p.status));
+      if (p.fitted) viz::append_patch(ply, p.patch, p.status);
     }
     if (v.grasp.found()) viz::append_frame_gizmo(ply, v.grasp.T_sensor_hand, 0.06);
   }

@@ -41,9 +41,7 @@ bool write_overlay(const OrganizedCloud& cloud, const ObjectGraspResult& r, cons
   int found = 0;
   for (const ObjectGraspObject& o : r.objects) {
     for (std::size_t k = 0; k < o.patches.size(); ++k) {
-      viz::PatchStatus st = viz::PatchStatus::kRejectedFit;
-      viz::parse_patch_status(to_string(o.patches[k].status), &st);
-      if (o.patches[k].fitted) scene.patches.push_back({o.patches[k].patch, st, static_cast<int>(k)});
+      if (o.patches[k].fitted) scene.patches.push_back({o.patches[k].patch, o.patches[k].status, static_cast<int>(k)});
     }
     found += o.grasp.found() ? 1 : 0;
   }

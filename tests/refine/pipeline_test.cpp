@@ -3,12 +3,15 @@
 
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <string>
+#include <utility>
 
 #include <gtest/gtest.h>
 
 #include "candidate_builders.hpp"
 #include "cpatch/refine/grasp_affordance.hpp"
+#include "cpatch/refine/patch_status.hpp"
 #include "cpatch/refine/runtime_pipeline.hpp"
 #include "cpatch/refine/stage_registry.hpp"
 #include "cpatch/refine/valve_pipeline.hpp"
@@ -342,7 +345,7 @@ TEST(StageRegistry, ErrorsNameTheStageAndField) {
       << why;
   EXPECT_FALSE(registry.make({"orientation", {{"max_z_angle", "30"}}}, &stage, &why));
   EXPECT_NE(why.find("stage 'orientation': unknown option 'max_z_angle' (known: max_z_angle_deg, max_y_angle_deg, "
-                     "centre_direction)"),
+                     "centre_direction, max_ring_offset)"),
             std::string::npos)
       << why;
   EXPECT_FALSE(registry.make({"orientation", {{"max_z_angle_deg", "30x"}}}, &stage, &why));
@@ -439,6 +442,35 @@ TEST(Pipeline, FloatCandidatesGiveTheDoubleVerdicts) {
   }
   ASSERT_TRUE(setf.updated_object.has_value());
   EXPECT_NEAR(double(*setf.updated_object->radius), *set.updated_object->radius, 1e-6);
+}
+
+TEST(PatchStatus, EveryDropReasonMapsToItsFamily) {
+  using S = PatchStatus;
+  const std::pair<DropReason, S> family[] = {
+      {DropReason::kNone, S::kAccepted},
+      {DropReason::kFitFailed, S::kRejectedFit},
+      {DropReason::kNotValidated, S::kRejectedFit},
+      {DropReason::kResidualTooLarge, S::kRejectedFit},
+      {DropReason::kCoverageTooLow, S::kRejectedFit},
+      {DropReason::kNoCentreDirection, S::kRejectedOrientation},
+      {DropReason::kNormalAngle, S::kRejectedOrientation},
+      {DropReason::kCentreAngle, S::kRejectedOrientation},
+      {DropReason::kOffRing, S::kRejectedOrientation},
+      {DropReason::kCurvatureTooHigh, S::kRejectedCurvature},
+      {DropReason::kNotConvex, S::kRejectedCurvature},
+      {DropReason::kGraspUnreachable, S::kUnreachable},
+      {DropReason::kTurnUnreachable, S::kUnreachable},
+      {DropReason::kNoJointSolution, S::kUnreachable},
+      {DropReason::kNearSingular, S::kUnreachable},
+      {DropReason::kNotSelected, S::kAccepted},
+      {DropReason::kCustom, S::kRejectedFit},  // its stage is unknown
+  };
+  static_assert(std::size(family) == kDropReasonCount, "a DropReason without a family");
+  for (const auto& [reason, status] : family) {
+    EXPECT_EQ(patch_status(reason), status) << to_string(reason);
+    EXPECT_EQ(patch_status(reason, true), S::kSelected) << to_string(reason);
+  }
+  EXPECT_STREQ(to_string(S::kRejectedCurvature), "rejected_curvature");
 }
 
 }  // namespace

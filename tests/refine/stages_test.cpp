@@ -15,6 +15,7 @@
 #include "cpatch/refine/stages/orientation_stage.hpp"
 #include "cpatch/refine/stages/reachability_stage.hpp"
 #include "cpatch/refine/stages/validation_stage.hpp"
+#include "cpatch/refine/tube_under_patch.hpp"
 #include "cpatch/robot/models.hpp"
 
 namespace cpatch {
@@ -277,6 +278,59 @@ TEST(GraspFrameStage, AlongTheObjectAxisTheHandFacesTheValve) {
   EXPECT_LT((c.T_sensor_hand.translation - p.center()).norm(), 1e-15);
 }
 
+TEST(GraspFrameStage, OriginOnTheTubeFrontFromThePatchOrTheRing) {
+  // A patch 40 degrees around a 2 cm tube, on a ring 4 mm wider than the
+  // model says: the tube's front line from the patch is 4 mm outside the
+  // model's; the patch centre is neither.
+  RefineContext<double> ctx = valve_context(0.12);
+  ctx.approach = Approach::kAlongObjectAxis;
+  const Vec3d a = *ctx.object.axis;
+  const double theta = 0.7;
+  const Vec3d radial = std::cos(theta) * a.unitOrthogonal() + std::sin(theta) * a.cross(a.unitOrthogonal());
+  ObjectModel<double> wider = ctx.object;
+  wider.radius = 0.124;
+  const Patchd p = tube_patch(wider, theta, 40 * kDeg, 0.02);
+  const Vec3d patch_front = ctx.object.centre + 0.124 * radial + 0.02 * a;
+  const Vec3d model_front = ctx.object.centre + 0.12 * radial + 0.02 * a;
+  auto origin = [&](GraspOrigin o, const RefineContext<double>& c) {
+    GraspFrameStage stage;
+    stage.options.origin = o;
+    CandidateSet<double> set = set_of({p});
+    run_one(stage, set, c);
+    EXPECT_TRUE(set.candidates[0].kept());
+    EXPECT_LT((set.candidates[0].T_sensor_hand.translation - set.candidates[0].T_sensor_grasp.translation).norm(), 1e-15);
+    return set.candidates[0].T_sensor_grasp.translation;
+  };
+  EXPECT_LT((origin(GraspOrigin::kPatchCentre, ctx) - p.center()).norm(), 1e-15);
+  EXPECT_LT((origin(GraspOrigin::kTubeFront, ctx) - patch_front).norm(), 1e-12);
+  // Without the tube radius the ring model is incomplete: the patch's line.
+  EXPECT_LT((origin(GraspOrigin::kRingFront, ctx) - patch_front).norm(), 1e-12);
+  RefineContext<double> ring = ctx;
+  ring.object.tube_radius = 0.02;
+  EXPECT_LT((origin(GraspOrigin::kTubeFront, ring) - patch_front).norm(), 1e-12);
+  EXPECT_LT((origin(GraspOrigin::kRingFront, ring) - model_front).norm(), 1e-12);
+}
+
+TEST(TubeUnderPatch, FromTheObjectsTubeRadiusOrThePatchsCurvature) {
+  ObjectModel<double> object = testing::front_valve(0.12);
+  const Patchd curved = tube_patch(object, 0.4, 30 * kDeg, 0.02);
+  const Patchd flat = ring_patch(object, 0.4, 0.0, 0.0, 0.02);  // a plane on the front line
+  const Vec3d a = *object.axis;
+  const Vec3d radial = std::cos(0.4) * a.unitOrthogonal() + std::sin(0.4) * a.cross(a.unitOrthogonal());
+  const Vec3d on_circle = object.centre + 0.12 * radial;
+  auto t = tube_under_patch(curved, object);
+  ASSERT_TRUE(t.has_value());
+  EXPECT_LT((t->centre - on_circle).norm(), 1e-12);
+  EXPECT_NEAR(t->radius, 0.02, 1e-12);
+  EXPECT_FALSE(tube_under_patch(flat, object).has_value());
+  object.tube_radius = 0.02;  // e.g. Method I's torus fit: a flat patch now has a tube
+  t = tube_under_patch(flat, object);
+  ASSERT_TRUE(t.has_value());
+  EXPECT_LT((t->centre - on_circle).norm(), 1e-12);
+  object.tube_radius = 0.015;  // the object's radius wins over the patch's curvature
+  EXPECT_NEAR(tube_under_patch(curved, object)->radius, 0.015, 1e-15);
+}
+
 TEST(GraspFrameStage, FromTheViewpointTheGraspFrameIsThePatch) {
   const RefineContext<double> ctx = valve_context();
   CandidateSet<double> set = set_of({tube_patch(ctx.object, 0.7, 40 * kDeg)});
@@ -291,6 +345,10 @@ TEST(GraspFrameStage, OptionsNameTheField) {
   GraspFrameStageOptions o;
   o.centre_direction = static_cast<CentreDirection>(5);
   EXPECT_NE(why_invalid(o).find("GraspFrameStageOptions.centre_direction"), std::string::npos);
+  o = {};
+  o.origin = static_cast<GraspOrigin>(3);
+  EXPECT_NE(why_invalid(o).find("GraspFrameStageOptions.origin = 3, expected patch_centre, tube_front or ring_front"),
+            std::string::npos);
 }
 
 // ---- orientation (Step 10) -------------------------------------------------
@@ -351,26 +409,43 @@ TEST(OrientationStage, InPlaneAndDirectCentreDirections) {
   EXPECT_NEAR(b.candidates[0].drop_value, std::atan2(0.02, 0.12) / kDeg, 1e-9);
 }
 
-TEST(OrientationStage, AlongTheObjectAxisThePatchNormalIsJudgedAgainstTheAxis) {
-  // The sensor sees this valve 60 degrees off its axis: from the viewpoint a
-  // patch on the front line of the tube is 60 degrees off, along the axis 0.
+TEST(OrientationStage, AlongTheObjectAxisThePatchMustRunAlongTheRing) {
+  // The sensor sees this valve 60 degrees off its axis. Anywhere around the
+  // tube a torus patch lies in the ring's cross-section and is kept; from
+  // the viewpoint (the paper's test) the front-line patch is 60 degrees off.
   RefineContext<double> ctx = valve_context();
   ctx.viewpoint = ctx.object.centre + 1.0 * Vec3d(std::sin(60 * kDeg), 0.0, -std::cos(60 * kDeg));
   ctx.approach = Approach::kAlongObjectAxis;
-  CandidateSet<double> set = set_of({tube_patch(ctx.object, 0.3, 0.0), tube_patch(ctx.object, 0.3, 20 * kDeg),
-                                     tube_patch(ctx.object, 0.3, -30 * kDeg)});
-  GraspFrameStage frame;
-  run_one(frame, set, ctx);
+  const Vec3d a = *ctx.object.axis;
+  const double theta = 0.3;
+  const Vec3d radial = std::cos(theta) * a.unitOrthogonal() + std::sin(theta) * a.cross(a.unitOrthogonal());
+  const Vec3d tangent = a.cross(radial);
+  // Twisted 30 degrees about the tube's radial direction: its normal leaves the cross-section.
+  const Patchd front = tube_patch(ctx.object, theta, 0.0);
+  const Mat3d twist = Eigen::AngleAxisd(30 * kDeg, radial).toRotationMatrix();
+  const Patchd twisted(front.surface(), front.bound(),
+                       {twist * front.pose().rotation, front.center()});
+  // On a spoke: flat along the spoke (radial), bending around it (tangent).
+  const Patchd spoke(Surface<double>::paraboloid(0.0, -80.0), Bound<double>::ellipse(0.03, 0.01),
+                     {testing::frame_zy(a, tangent), Vec3d(ctx.object.centre + 0.06 * radial + 0.01 * a)});
+  // A tube 3 cm inside the ring (1.5 tube radii off it).
+  const Patchd inside(front.surface(), front.bound(), {front.pose().rotation, Vec3d(front.center() - 0.03 * radial)});
+  CandidateSet<double> set = set_of({front, tube_patch(ctx.object, theta, 50 * kDeg),
+                                     tube_patch(ctx.object, theta, -60 * kDeg), twisted, spoke, inside});
+  run_one(GraspFrameStage{}, set, ctx);
   run_one(OrientationStage{}, set, ctx);
-  EXPECT_TRUE(set.candidates[0].kept()) << to_string(set.candidates[0].reason);
-  EXPECT_TRUE(set.candidates[1].kept()) << to_string(set.candidates[1].reason);
-  EXPECT_EQ(set.candidates[2].reason, DropReason::kNormalAngle);
-  EXPECT_NEAR(set.candidates[2].drop_value, 30.0, 1e-9);
+  for (int k = 0; k < 3; ++k) EXPECT_TRUE(set.candidates[k].kept()) << k << " " << to_string(set.candidates[k].reason);
+  EXPECT_EQ(set.candidates[3].reason, DropReason::kNormalAngle);
+  EXPECT_NEAR(set.candidates[3].drop_value, 30.0, 1e-9);
+  EXPECT_EQ(set.candidates[4].reason, DropReason::kCentreAngle);
+  EXPECT_NEAR(set.candidates[4].drop_value, 90.0, 1e-6);
+  EXPECT_EQ(set.candidates[5].reason, DropReason::kOffRing);
+  EXPECT_NEAR(set.candidates[5].drop_value, 1.5, 1e-9);
 
   RefineContext<double> paper = ctx;
   paper.approach = Approach::kFromViewpoint;
-  CandidateSet<double> seen = set_of({tube_patch(ctx.object, 0.3, 0.0)});
-  run_one(frame, seen, paper);
+  CandidateSet<double> seen = set_of({front});
+  run_one(GraspFrameStage{}, seen, paper);
   run_one(OrientationStage{}, seen, paper);
   EXPECT_EQ(seen.candidates[0].reason, DropReason::kNormalAngle);
 }
@@ -385,6 +460,10 @@ TEST(OrientationStage, OptionsNameTheField) {
   o = {};
   o.centre_direction = static_cast<CentreDirection>(-1);
   EXPECT_NE(why_invalid(o).find("centre_direction"), std::string::npos);
+  o = {};
+  o.max_ring_offset = -0.5;
+  EXPECT_NE(why_invalid(o).find("OrientationStageOptions.max_ring_offset = -0.5, expected in [0, 100]"),
+            std::string::npos);
 }
 
 // ---- curvature (Step 11) ---------------------------------------------------
@@ -739,6 +818,14 @@ TEST(ObjectUpdateStage, TubeAxisRadiusHoldsAnywhereAroundTheTube) {
   CandidateSet<double> flat = set_of({ring_patch(ctx.object, 0.5, 0.0, 0.0, 0.02)});
   run_one(tube, flat, ctx);
   EXPECT_NEAR(*flat.updated_object->radius, 0.12, 1e-12);
+  // Unless the object knows its tube radius: then a flat patch 30 degrees
+  // around the tube (what a far patch looks like) gives R too.
+  RefineContext<double> ring = ctx;
+  ring.object.tube_radius = 0.02;
+  const Patchd side = tube_patch(ctx.object, 0.5, 30 * kDeg, 0.02);
+  CandidateSet<double> far = set_of({Patchd(Surface<double>::plane(), side.bound(), side.pose())});
+  run_one(tube, far, ring);
+  EXPECT_NEAR(*far.updated_object->radius, 0.12, 1e-12);
 }
 
 TEST(ObjectUpdateStage, OptionsNameTheField) {
@@ -764,6 +851,11 @@ TEST(ObjectModel, ValidateNamesTheField) {
   o.centre.x() = std::nan("");
   EXPECT_FALSE(o.validate(&why));
   EXPECT_NE(why.find("ObjectModel.centre"), std::string::npos);
+  o = ObjectModel<double>::ring(Vec3d(0, 0, 1), Vec3d(0, 0, -1), 0.12, 0.02);
+  EXPECT_TRUE(o.validate());
+  o.tube_radius = 0.0;
+  EXPECT_FALSE(o.validate(&why));
+  EXPECT_NE(why.find("ObjectModel.tube_radius = 0.000000, expected finite and > 0"), std::string::npos) << why;
 }
 
 TEST(RefineContext, ValidateChecksViewpointAndSeed) {

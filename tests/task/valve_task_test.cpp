@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "cpatch/refine/patch_status.hpp"
 #include "cpatch/sim/valve_scene.hpp"
-#include "cpatch/task/patch_status.hpp"
 #include "cpatch/task/robot_choice.hpp"
 #include "cpatch/task/valve_evaluation.hpp"
 #include "cpatch/task/valve_scenario.hpp"
@@ -173,23 +173,6 @@ TEST(ValveTask, InvalidOptionsNameTheField) {
   check([](ValveTaskOptions& o) { o.detection.min_radius = -1.0; }, "detection");
   check([](ValveTaskOptions& o) { o.localization.threads = -1; }, "localization");
   check([](ValveTaskOptions& o) { o.pipeline.stage<OrientationStage>().options.max_z_angle_deg = 200.0; }, "pipeline");
-}
-
-TEST(PatchStatus, EveryDropReasonMapsToItsFamily) {
-  EXPECT_EQ(patch_status(DropReason::kNone, true), PatchStatus::kSelected);
-  EXPECT_EQ(patch_status(DropReason::kNone, false), PatchStatus::kAccepted);
-  EXPECT_EQ(patch_status(DropReason::kNotSelected, false), PatchStatus::kAccepted);
-  for (DropReason d : {DropReason::kFitFailed, DropReason::kNotValidated, DropReason::kResidualTooLarge,
-                       DropReason::kCoverageTooLow, DropReason::kCustom})
-    EXPECT_EQ(patch_status(d, false), PatchStatus::kRejectedFit) << to_string(d);
-  for (DropReason d : {DropReason::kNoCentreDirection, DropReason::kNormalAngle, DropReason::kCentreAngle})
-    EXPECT_EQ(patch_status(d, false), PatchStatus::kRejectedOrientation) << to_string(d);
-  for (DropReason d : {DropReason::kCurvatureTooHigh, DropReason::kNotConvex})
-    EXPECT_EQ(patch_status(d, false), PatchStatus::kRejectedCurvature) << to_string(d);
-  for (DropReason d : {DropReason::kGraspUnreachable, DropReason::kTurnUnreachable, DropReason::kNoJointSolution,
-                       DropReason::kNearSingular})
-    EXPECT_EQ(patch_status(d, false), PatchStatus::kUnreachable) << to_string(d);
-  EXPECT_STREQ(to_string(PatchStatus::kRejectedCurvature), "rejected_curvature");
 }
 
 TEST(StageTimings, AccumulatesByNameInFirstUseOrder) {

@@ -56,6 +56,42 @@ TEST(Coverage, RandomUniformSamplesOf50PointsMostlyPass) {
   EXPECT_GT(pass, 190);
 }
 
+TEST(Coverage, SparseSamplesAreJudgedInBlocks) {
+  // 20 uniform points (a far patch) put ~1.6 in each r/2 cell: judged cell
+  // by cell, about 45 % of complete neighbourhoods fail by chance (113 of
+  // 200 passed). Judged in blocks that expect 3 points, nearly all pass and
+  // half of one still fails.
+  const Patchd p = disk_patch();
+  ValidationOptions cellwise;
+  cellwise.coverage_min_expected = 0;
+  int pass = 0, pass_cellwise = 0, half_pass = 0;
+  for (int t = 0; t < 200; ++t) {
+    const auto s = testing::sample_patch(p, 20, 900 + t);
+    pass += bound_coverage(p, Span<const Vec3d>(s.points), ValidationOptions{}).coverage >= 0.75 ? 1 : 0;
+    pass_cellwise += bound_coverage(p, Span<const Vec3d>(s.points), cellwise).coverage >= 0.75 ? 1 : 0;
+    std::vector<Vec3d> half;
+    for (const Vec3d& q : testing::sample_patch(p, 40, 1900 + t).points)
+      if (p.to_local(q).x() > 0) half.push_back(q);
+    half_pass += bound_coverage(p, Span<const Vec3d>(half), ValidationOptions{}).coverage >= 0.75 ? 1 : 0;
+  }
+  EXPECT_GT(pass, 170);
+  EXPECT_LT(pass_cellwise, 140);
+  EXPECT_EQ(half_pass, 0);
+}
+
+TEST(Coverage, DensePatchesKeepSingleCells) {
+  // With ~1200 points every cell expects dozens: blocks change nothing.
+  const Patchd p = disk_patch();
+  const auto half = disk_points(p, [](double x, double) { return x > 0; });
+  ValidationOptions cellwise;
+  cellwise.coverage_min_expected = 0;
+  const CoverageSummary<double> a = bound_coverage(p, Span<const Vec3d>(half), ValidationOptions{});
+  const CoverageSummary<double> b = bound_coverage(p, Span<const Vec3d>(half), cellwise);
+  EXPECT_EQ(a.cells, b.cells);
+  EXPECT_EQ(a.covered, b.covered);
+  EXPECT_EQ(a.coverage, b.coverage);
+}
+
 TEST(Residual, IsExactDistanceToTheSurface) {
   const Patchd p = disk_patch();
   auto pts = disk_points(p, [](double, double) { return true; });
@@ -102,6 +138,12 @@ TEST(Validation, BadInput) {
   const auto v = validate_patch(p, Span<const Vec3d>(nan), bad);
   EXPECT_EQ(v.verdict, PatchVerdict::kInvalidOptions);
   EXPECT_NE(v.describe(bad).find("min_coverage"), std::string::npos);
+  ValidationOptions sparse;
+  sparse.coverage_min_expected = -1;
+  std::string why;
+  EXPECT_FALSE(sparse.validate(&why));
+  EXPECT_NE(why.find("coverage_min_expected = -1"), std::string::npos) << why;
+  EXPECT_NE(why.find("in [0, 1000]"), std::string::npos) << why;
 }
 
 }  // namespace

@@ -6,9 +6,9 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "cpatch/refine/patch_status.hpp"
 #include "cpatch/viz/cloud_images.hpp"
 #include "cpatch/viz/image.hpp"
-#include "cpatch/viz/patch_status.hpp"
 #include "cpatch/viz/status_colours.hpp"
 
 namespace cpatch::viz {
@@ -176,15 +176,6 @@ TEST(PatchStatus, NamesRoundTripAndColoursDiffer) {
   EXPECT_STREQ(to_string(PatchStatus::kRejectedOrientation), "rejected_orientation");
   EXPECT_FALSE(parse_patch_status("rejected", nullptr));
   EXPECT_FALSE(parse_patch_status("", nullptr));
-}
-
-TEST(PatchStatus, FromDropReason) {
-  EXPECT_EQ(patch_status(DropReason::kNone), PatchStatus::kAccepted);
-  EXPECT_EQ(patch_status(DropReason::kNotSelected), PatchStatus::kAccepted);
-  EXPECT_EQ(patch_status(DropReason::kCoverageTooLow), PatchStatus::kRejectedFit);
-  EXPECT_EQ(patch_status(DropReason::kCentreAngle), PatchStatus::kRejectedOrientation);
-  EXPECT_EQ(patch_status(DropReason::kNotConvex), PatchStatus::kRejectedCurvature);
-  EXPECT_EQ(patch_status(DropReason::kNearSingular), PatchStatus::kUnreachable);
 }
 
 }  // namespace

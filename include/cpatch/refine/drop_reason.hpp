@@ -16,8 +16,9 @@ enum class DropReason : std::uint8_t {
   kResidualTooLarge,   ///< Step 9: RMS residual above the limit (value: residual [m])
   kCoverageTooLow,     ///< Step 9: boundary coverage below the limit (value: coverage)
   kNoCentreDirection,  ///< Step 8/10: the patch sits on the object's centre or axis: no "toward the centre"
-  kNormalAngle,        ///< Step 10: patch normal too far from the approach direction (value: angle [deg])
-  kCentreAngle,        ///< Step 10: y axis too far from the direction to the centre (value: angle [deg])
+  kNormalAngle,        ///< Step 10: patch normal too far from the approach direction, or out of the ring's cross-section along the axis (value: angle [deg])
+  kCentreAngle,        ///< Step 10: y axis too far from the direction to the centre, or out of the cross-section along the axis (value: angle [deg])
+  kOffRing,            ///< Step 10 along the axis: the tube under the patch is off the object's ring (value: offset [tube radii])
   kCurvatureTooHigh,   ///< Step 11: |kx| at least the hand's curvature (value: |kx| [1/m])
   kNotConvex,          ///< Step 11 option: not convex toward the hand across the fingers (value: ky [1/m])
   kGraspUnreachable,   ///< Step 12: no IK solution at the patch (value: position error [m])
@@ -27,7 +28,7 @@ enum class DropReason : std::uint8_t {
   kNotSelected,        ///< Step 13: another candidate has the larger score (value: this score)
   kCustom,             ///< dropped by a user-defined stage (see its name in the stage report)
 };
-constexpr int kDropReasonCount = 16;
+constexpr int kDropReasonCount = 17;
 
 inline const char* to_string(DropReason r) {
   switch (r) {
@@ -39,6 +40,7 @@ inline const char* to_string(DropReason r) {
     case DropReason::kNoCentreDirection: return "no_centre_direction";
     case DropReason::kNormalAngle: return "normal_angle";
     case DropReason::kCentreAngle: return "centre_angle";
+    case DropReason::kOffRing: return "off_ring";
     case DropReason::kCurvatureTooHigh: return "curvature_too_high";
     case DropReason::kNotConvex: return "not_convex";
     case DropReason::kGraspUnreachable: return "grasp_unreachable";

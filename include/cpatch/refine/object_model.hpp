@@ -24,15 +24,22 @@ struct ObjectModel {
   Vec3<S> centre = Vec3<S>::Zero();  ///< object centre (valve: the ring's centre) [m]
   std::optional<Vec3<S>> axis;       ///< unit symmetry / turning axis toward the sensor, if known
   std::optional<S> radius;           ///< characteristic radius (valve: the grasp circle) [m], if known
+  /// Radius of the cross-section the hand closes on (valve: the ring's
+  /// tube; a handle's bar) [m], if known.
+  std::optional<S> tube_radius;
 
   /// A circular object (a valve wheel) from a fitted circle.
   static ObjectModel circle(const Vec3<S>& centre, const Vec3<S>& normal, S radius) {
-    return {centre, normal, radius};
+    return {centre, normal, radius, std::nullopt};
+  }
+  /// A ring (a valve wheel's torus) from its centre circle and tube radius.
+  static ObjectModel ring(const Vec3<S>& centre, const Vec3<S>& normal, S radius, S tube_radius) {
+    return {centre, normal, radius, tube_radius};
   }
 
   /// False (reason in `why`, naming the field) unless the centre is finite,
   /// the axis (when given) has unit length to within 1e-3 and the radius
-  /// (when given) is finite and > 0.
+  /// and tube radius (when given) are finite and > 0.
   bool validate(std::string* why = nullptr) const {
     auto fail = [&](const std::string& m) {
       if (why) *why = "ObjectModel." + m;
@@ -45,6 +52,8 @@ struct ObjectModel {
     }
     if (radius && !(std::isfinite(*radius) && *radius > S(0)))
       return fail("radius = " + std::to_string(*radius) + ", expected finite and > 0");
+    if (tube_radius && !(std::isfinite(*tube_radius) && *tube_radius > S(0)))
+      return fail("tube_radius = " + std::to_string(*tube_radius) + ", expected finite and > 0");
     return true;
   }
 
@@ -54,6 +63,7 @@ struct ObjectModel {
     o.centre = centre.template cast<T>();
     if (axis) o.axis = Vec3<T>(axis->template cast<T>());
     if (radius) o.radius = static_cast<T>(*radius);
+    if (tube_radius) o.tube_radius = static_cast<T>(*tube_radius);
     return o;
   }
 };

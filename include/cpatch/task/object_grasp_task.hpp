@@ -39,7 +39,7 @@
 #include "cpatch/refine/stages/grasp_frame_stage.hpp"
 #include "cpatch/refine/stages/orientation_stage.hpp"
 #include "cpatch/refine/stages/validation_stage.hpp"
-#include "cpatch/task/patch_status.hpp"
+#include "cpatch/refine/patch_status.hpp"
 #include "cpatch/task/stage_timing.hpp"
 
 namespace cpatch {

@@ -43,7 +43,7 @@
 #include "cpatch/refine/grasp_affordance.hpp"
 #include "cpatch/refine/valve_pipeline.hpp"
 #include "cpatch/robot/chain.hpp"
-#include "cpatch/task/patch_status.hpp"
+#include "cpatch/refine/patch_status.hpp"
 #include "cpatch/task/stage_timing.hpp"
 
 namespace cpatch {
@@ -57,10 +57,13 @@ enum class SeedPlacement : int {
   kUniform = 1,
 };
 
-/// ValveGraspPipeline with the valve task's settings: Step 14 measures the
-/// radius at the tube's axis under the chosen patch (RadiusDistance::kTubeAxis).
+/// ValveGraspPipeline with the valve task's settings: the palm goes on the
+/// front of the ring's tube under each patch (GraspOrigin::kTubeFront), and
+/// Step 14 measures the radius at the tube's axis under the chosen patch
+/// (RadiusDistance::kTubeAxis).
 inline ValveGraspPipeline valve_task_pipeline() {
   ValveGraspPipeline p;
+  p.stage<GraspFrameStage>().options.origin = GraspOrigin::kRingFront;
   p.stage<ObjectUpdateStage>().options.distance = RadiusDistance::kTubeAxis;
   return p;
 }

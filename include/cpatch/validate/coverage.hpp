@@ -9,6 +9,12 @@
 /// them that lies inside the bound, so the thin slivers at a curved edge
 /// neither help nor hurt. Patches fitted across holes, edges and one-sided
 /// neighbourhoods score low; a uniformly sampled disk scores near 1.
+///
+/// Sparse points (a far patch holds a few dozen) would leave many cells
+/// empty by chance, the partial cells at the edge above all, so cells are
+/// judged in m x m blocks, m the smallest size at which a full block
+/// expects ValidationOptions::coverage_min_expected points. Dense patches
+/// keep m = 1, the grid above.
 
 #include <algorithm>
 #include <array>
@@ -23,7 +29,7 @@ namespace cpatch {
 template <typename S>
 struct CoverageSummary {
   S coverage = S(0);   ///< covered share of the bound area, [0, 1]
-  int cells = 0;       ///< cells that overlap the bound
+  int cells = 0;       ///< cells (blocks of m x m when sparse) that overlap the bound
   int covered = 0;     ///< of those, cells holding enough points
   int points_inside = 0;  ///< finite points whose projection lies inside the bound
 };
@@ -79,22 +85,40 @@ CoverageSummary<S> bound_coverage(const Patch<S>& patch, Span<const Vec3<P>> poi
     for (int i = 0; i < nx * kSub; ++i) tx[i] = share(xs[i], p[0], false);
     for (int j = 0; j < ny * kSub; ++j) ty[j] = share(ys[j], p[1], true);
   }
-  const S per_area = S(out.points_inside) * sx * sy / bound.area();  // expected points in a full cell
-  S area_total = S(0), area_covered = S(0);
+  // Inside-samples per cell, then the cells judged in m x m blocks.
+  std::array<unsigned char, kMax * kMax> inside{};
   for (int iy = 0; iy < ny; ++iy) {
     for (int ix = 0; ix < nx; ++ix) {
-      int inside = 0;
+      int k = 0;
       for (int a = 0; a < kSub; ++a) {
         for (int b = 0; b < kSub; ++b) {
           const int i = ix * kSub + a, j = iy * kSub + b;
-          inside += (separable ? tx[i] + ty[j] <= limit : bound.contains(xs[i], ys[j])) ? 1 : 0;
+          k += (separable ? tx[i] + ty[j] <= limit : bound.contains(xs[i], ys[j])) ? 1 : 0;
         }
       }
-      if (inside == 0) continue;
-      const S fraction = S(inside) / S(kSub * kSub);
+      inside[iy * kMax + ix] = static_cast<unsigned char>(k);
+    }
+  }
+  const S per_cell = S(out.points_inside) * sx * sy / bound.area();  // expected points in a full cell
+  int m = 1;
+  const S wanted = S(o.coverage_min_expected);
+  while (m < std::max(nx, ny) && S(m * m) * per_cell < wanted) ++m;
+  const S per_block = S(m * m) * per_cell;
+  S area_total = S(0), area_covered = S(0);
+  for (int by = 0; by < ny; by += m) {
+    for (int bx = 0; bx < nx; bx += m) {
+      int k = 0, n = 0;
+      for (int iy = by; iy < std::min(ny, by + m); ++iy) {
+        for (int ix = bx; ix < std::min(nx, bx + m); ++ix) {
+          k += inside[iy * kMax + ix];
+          n += count[iy * kMax + ix];
+        }
+      }
+      if (k == 0) continue;
+      const S fraction = S(k) / S(kSub * kSub * m * m);  // of a full block
       ++out.cells;
       area_total += fraction;
-      if (S(count[iy * kMax + ix]) >= S(o.coverage_min_fill) * per_area * fraction && out.points_inside > 0) {
+      if (S(n) >= S(o.coverage_min_fill) * per_block * fraction && out.points_inside > 0) {
         ++out.covered;
         area_covered += fraction;
       }

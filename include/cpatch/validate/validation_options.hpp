@@ -32,6 +32,12 @@ struct ValidationOptions {
   double coverage_min_fill = 0.5;
   /// Upper limit of cells along each side of the grid (1..32).
   int coverage_max_cells = 16;
+  /// Sparse neighbourhoods (few points, e.g. far from the sensor) merge the
+  /// cells in m x m blocks until a full block expects at least this many
+  /// points, in [0, 1000] (0: never merge). Below that an empty cell is
+  /// chance, not a hole: a uniform spread leaves a cell expecting 3 points
+  /// empty with probability e^-3 = 5 %, one expecting 1 point with 37 %.
+  double coverage_min_expected = 3.0;
 
   bool validate(std::string* why = nullptr) const {
     auto fail = [&](const char* field, double value, const char* expected) {
@@ -49,6 +55,8 @@ struct ValidationOptions {
       return fail("coverage_min_fill", coverage_min_fill, "in (0, 1]");
     if (coverage_max_cells < 1 || coverage_max_cells > 32)
       return fail("coverage_max_cells", coverage_max_cells, "in [1, 32]");
+    if (!(coverage_min_expected >= 0 && coverage_min_expected <= 1000))
+      return fail("coverage_min_expected", coverage_min_expected, "in [0, 1000]");
     return true;
   }
 };

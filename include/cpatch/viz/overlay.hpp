@@ -8,7 +8,7 @@
 /// \code
 ///   viz::OverlayScene scene;
 ///   scene.circles.push_back(valve_circle);                         // Circle3d, sensor frame
-///   scene.patches.push_back({patch, viz::PatchStatus::kAccepted, 3});
+///   scene.patches.push_back({patch, PatchStatus::kAccepted, 3});
 ///   scene.T_sensor_grasp = grasp.T_sensor_hand;                     // optional
 ///   viz::Image image = viz::depth_image(view, grey).image;
 ///   std::string why;
@@ -32,7 +32,7 @@
 #include "cpatch/sensor/pinhole_intrinsics.hpp"
 #include "cpatch/viz/draw.hpp"
 #include "cpatch/viz/image.hpp"
-#include "cpatch/viz/patch_status.hpp"
+#include "cpatch/refine/patch_status.hpp"
 #include "cpatch/viz/status_colours.hpp"
 #include "cpatch/viz/text.hpp"
 

@@ -8,7 +8,7 @@
 /// \code
 ///   viz::PlyScene scene;
 ///   viz::append_cloud(scene, cloud);                           // valid points only
-///   viz::append_patch(scene, fit.patch, viz::PatchStatus::kSelected);
+///   viz::append_patch(scene, fit.patch, PatchStatus::kSelected);
 ///   viz::append_frame_gizmo(scene, grasp.T_sensor_hand, 0.05);
 ///   std::string why;
 ///   if (!viz::write_ply(scene, "scene.ply", &why)) ...         // never prints
@@ -33,7 +33,7 @@
 #include "cpatch/core/rigid_transform.hpp"
 #include "cpatch/detect/shapes.hpp"
 #include "cpatch/viz/image.hpp"
-#include "cpatch/viz/patch_status.hpp"
+#include "cpatch/refine/patch_status.hpp"
 #include "cpatch/viz/status_colours.hpp"
 
 namespace cpatch::viz {

@@ -7,7 +7,7 @@
 /// it never depends on hue alone.
 
 #include "cpatch/viz/image.hpp"
-#include "cpatch/viz/patch_status.hpp"
+#include "cpatch/refine/patch_status.hpp"
 
 namespace cpatch::viz {
 

@@ -36,25 +36,56 @@
 ///   perpendicular to z. For a valve this is the face-on hand a turn needs;
 ///   the patch's own normal on a tube depends on where around the tube its
 ///   points happened to fall (tens of degrees), the detected axis does not.
+///
+/// Where the palm goes (GraspOrigin, the frame's origin):
+/// - kPatchCentre: the patch centre, as in the paper;
+/// - kTubeFront: the front of the tube under the patch (tube_under_patch():
+///   its centre line plus its radius along the approach direction), the
+///   line a palm coming along the approach touches first. A patch centre
+///   lies wherever around the tube the patch's points fell: seen from 60
+///   degrees off a valve's axis that is the tube's side, most of a tube
+///   radius off the line the hand should sit on. A patch with no tube under
+///   it (no tube radius known and a flat patch) keeps its centre.
+/// - kRingFront: the same line taken from the object model instead of the
+///   patch: the front of the object's ring (centre, axis, radius and tube
+///   radius, e.g. Method I's torus fit) at the patch's angle around the
+///   axis. The patch then decides where around the ring and whether (Steps
+///   9-13), the model where exactly. A ring fitted to the whole valve (500
+///   to 7000 points) places that line more precisely than one patch does
+///   (30 to 300 points), the more so far from the sensor: at 2.5 m a tube of
+///   2 cm radius is under the depth noise of a single patch. Without a ring
+///   model (radius, axis and tube radius) it falls back to kTubeFront.
 
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "cpatch/refine/candidate.hpp"
 #include "cpatch/refine/refine_context.hpp"
+#include "cpatch/refine/tube_under_patch.hpp"
 
 namespace cpatch {
+
+enum class GraspOrigin : int { kPatchCentre = 0, kTubeFront = 1, kRingFront = 2 };
+inline constexpr const char* kGraspOriginNames[] = {"patch_centre", "tube_front", "ring_front"};
 
 struct GraspFrameStageOptions {
   /// How the direction to the centre is measured (object_model.hpp).
   CentreDirection centre_direction = CentreDirection::kInPlane;
   /// Turn rotationally symmetric patches so that y points exactly at the centre.
   bool align_symmetric = true;
+  /// Where the grasp frame's origin (the palm) goes.
+  GraspOrigin origin = GraspOrigin::kPatchCentre;
 
   bool validate(std::string* why = nullptr) const {
     if (static_cast<int>(centre_direction) < 0 || static_cast<int>(centre_direction) > 1) {
       if (why) *why = "GraspFrameStageOptions.centre_direction = " + std::to_string(int(centre_direction)) +
                       ", expected in_plane or direct";
+      return false;
+    }
+    if (static_cast<int>(origin) < 0 || static_cast<int>(origin) > 2) {
+      if (why) *why = "GraspFrameStageOptions.origin = " + std::to_string(int(origin)) +
+                      ", expected patch_centre, tube_front or ring_front";
       return false;
     }
     return true;
@@ -63,6 +94,7 @@ struct GraspFrameStageOptions {
   void visit_fields(V& v) {
     v("centre_direction", centre_direction, kCentreDirectionNames);
     v("align_symmetric", align_symmetric);
+    v("origin", origin, kGraspOriginNames);
   }
 };
 
@@ -116,6 +148,25 @@ struct GraspFrameStage {
     return true;
   }
 
+  /// Where the palm goes for patch `p` (options.origin).
+  template <typename S>
+  Vec3<S> origin_for(const Patch<S>& p, const RefineContext<S>& context) const {
+    const ObjectModel<S>& object = context.object;
+    if (options.origin == GraspOrigin::kRingFront && object.axis && object.radius && object.tube_radius) {
+      const Vec3<S> out = -vector_to_centre(object, p.center(), CentreDirection::kInPlane);
+      const S n = out.norm();
+      if (n > S(1e-9)) {
+        const Vec3<S> on_circle = object.centre + *object.radius / n * out;
+        return on_circle + *object.tube_radius * approach_direction(context, on_circle);
+      }
+    }
+    if (options.origin != GraspOrigin::kPatchCentre) {
+      if (const std::optional<TubeUnderPatch<S>> tube = tube_under_patch(p, object))
+        return tube->centre + tube->radius * approach_direction(context, tube->centre);
+    }
+    return p.center();
+  }
+
   const char* name() const { return "grasp_frame"; }
   bool validate(std::string* why) const { return options.validate(why); }
 
@@ -137,6 +188,7 @@ struct GraspFrameStage {
         p = detail::half_turn_about_z(p);
       }
       RigidTransform<S> grasp = p.pose();
+      grasp.translation = origin_for(p, context);
       if (context.approach == Approach::kAlongObjectAxis && !axis_aligned_frame(context, grasp.translation, &grasp)) {
         set.drop(c, DropReason::kNoCentreDirection, 0.0);
         return;

@@ -21,22 +21,25 @@
 ///   apex it is sqrt(R^2 + r^2) (r the tube radius), about 1.4 % above R
 ///   for a 2 cm tube on a 12 cm ring.
 /// - kTubeAxis: from the axis of the tube under the patch, i.e. kToAxis of
-///   the patch's centre of tight curvature p + n / ky (n the normal, ky the
-///   tighter principal curvature, negative for a tube bulging toward n).
-///   Wherever around the tube the patch's points fell, that point lies on
-///   the ring's centre circle, so this is R without kToAxis's assumption
-///   that the apex sits on the tube's front line (off by up to the tube
-///   radius when it does not). Its error is that of 1/ky along n. Meant for
-///   rings, rims and handles; on a flat or nearly flat patch (|ky| below
-///   1 / (10 * the distance to the axis)) it falls back to kToAxis.
+///   the tube centre tube_under_patch() gives: p - rho n with the object's
+///   tube radius rho when known, else the patch's centre of tight curvature
+///   p + n / ky (n the normal, ky the tighter principal curvature, negative
+///   for a tube bulging toward n). Wherever around the tube the patch's
+///   points fell, that point lies on the ring's centre circle, so this is R
+///   without kToAxis's assumption that the apex sits on the tube's front
+///   line (off by up to the tube radius when it does not). Its error is that
+///   of rho along n. Meant for rings, rims and handles; with no tube radius
+///   and a flat or nearly flat patch it falls back to kToAxis.
 /// None is the outer radius R + r the paper measured its ground truth
 /// against ("from the valve centre to the outer part of the ring").
 
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "cpatch/refine/candidate.hpp"
 #include "cpatch/refine/refine_context.hpp"
+#include "cpatch/refine/tube_under_patch.hpp"
 
 namespace cpatch {
 
@@ -55,9 +58,8 @@ template <typename S>
 S object_radius_at(const ObjectModel<S>& object, const Patch<S>& patch, RadiusDistance mode) {
   const S at_apex = object_radius_at(object, patch.center(), mode);
   if (mode != RadiusDistance::kTubeAxis) return at_apex;
-  const S ky = patch.surface().ky();
-  if (!(std::abs(ky) * S(10) * at_apex > S(1))) return at_apex;
-  return object_radius_at(object, Vec3<S>(patch.center() + patch.normal() / ky), RadiusDistance::kToAxis);
+  const std::optional<TubeUnderPatch<S>> tube = tube_under_patch(patch, object);
+  return tube ? object_radius_at(object, tube->centre, RadiusDistance::kToAxis) : at_apex;
 }
 
 struct ObjectUpdateStageOptions {

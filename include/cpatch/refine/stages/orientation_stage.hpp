@@ -15,13 +15,34 @@
 ///   the direct vector) at most max_y_angle_deg (phi_y).
 /// Run it after GraspFrameStage, which puts z toward the sensor and y toward
 /// the centre as far as the patch's symmetries allow.
+///
+/// Along the object's axis (Approach::kAlongObjectAxis, with an axis) the
+/// grasp frame is built from the axis and the centre, so both tests above
+/// would hold by construction, and a patch normal judged against the axis
+/// drops most of a ring seen from 60 degrees (its visible side faces the
+/// sensor, not the axis). What must hold instead is that the patch runs
+/// along the ring, i.e. lies in the plane through the axis and the patch
+/// (the ring's cross-section) the way a torus's surface does there:
+/// - z test: the patch normal's angle out of that plane, asin |n . t| with
+///   t the ring's tangent (axis x direction to the centre), at most phi_z;
+/// - y test: the same for the patch's y axis (its tighter principal
+///   direction, across the tube), at most phi_y. A patch on a spoke, whose
+///   tight direction runs around the ring, fails it.
+/// - ring test, when the object has a radius: the tube under the patch
+///   (tube_under_patch()) must lie on the object's ring, its centre line
+///   within max_ring_offset tube radii of the ring's centre circle
+///   (kOffRing, value in tube radii). Far from the sensor a flat patch on a
+///   spoke or the hub passes both angle tests; it fails this one.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "cpatch/refine/candidate.hpp"
 #include "cpatch/refine/refine_context.hpp"
+#include "cpatch/refine/tube_under_patch.hpp"
 
 namespace cpatch {
 
@@ -29,6 +50,9 @@ struct OrientationStageOptions {
   double max_z_angle_deg = 25.0;  ///< phi_z, in [0, 180]
   double max_y_angle_deg = 25.0;  ///< phi_y, in [0, 180]
   CentreDirection centre_direction = CentreDirection::kInPlane;
+  /// Along the axis: the largest distance of the tube under the patch from
+  /// the object's ring [tube radii], in [0, 100].
+  double max_ring_offset = 1.0;
 
   bool validate(std::string* why = nullptr) const {
     auto fail = [&](const char* field, double v, const char* expected) {
@@ -43,6 +67,7 @@ struct OrientationStageOptions {
     if (!(max_y_angle_deg >= 0 && max_y_angle_deg <= 180)) return fail("max_y_angle_deg", max_y_angle_deg, "in [0, 180]");
     const int d = static_cast<int>(centre_direction);
     if (d < 0 || d > 1) return fail("centre_direction", d, "in_plane or direct");
+    if (!(max_ring_offset >= 0 && max_ring_offset <= 100)) return fail("max_ring_offset", max_ring_offset, "in [0, 100]");
     return true;
   }
   template <typename V>
@@ -50,6 +75,7 @@ struct OrientationStageOptions {
     v("max_z_angle_deg", max_z_angle_deg);
     v("max_y_angle_deg", max_y_angle_deg);
     v("centre_direction", centre_direction, kCentreDirectionNames);
+    v("max_ring_offset", max_ring_offset);
   }
 };
 
@@ -61,6 +87,10 @@ struct OrientationStage {
 
   template <typename S>
   void apply(CandidateSet<S>& set, const RefineContext<S>& context) const {
+    if (context.approach == Approach::kAlongObjectAxis && context.object.axis) {
+      apply_along_axis(set, context);
+      return;
+    }
     const double to_deg = 180.0 / kPi<double>;
     set.for_each_kept([&](Candidate<S>& c) {
       const Vec3<S> approach = approach_direction(context, c.patch.center());
@@ -76,6 +106,43 @@ struct OrientationStage {
       }
       const double y_angle = to_deg * double(angle_between<S>(c.T_sensor_grasp.rotation.col(1), d));
       if (!(y_angle <= options.max_y_angle_deg)) set.drop(c, DropReason::kCentreAngle, y_angle);
+    });
+  }
+
+ private:
+  template <typename S>
+  void apply_along_axis(CandidateSet<S>& set, const RefineContext<S>& context) const {
+    const double to_deg = 180.0 / kPi<double>;
+    const Vec3<S> axis = context.object.axis->normalized();
+    // The angle [deg] of unit vector v out of the plane with unit normal t.
+    auto out_of_plane = [&](const Vec3<S>& v, const Vec3<S>& t) {
+      return to_deg * std::asin(std::min(1.0, std::abs(double(v.dot(t)))));
+    };
+    set.for_each_kept([&](Candidate<S>& c) {
+      const Vec3<S> d = vector_to_centre(context.object, c.patch.center(), options.centre_direction);
+      const Vec3<S> t = axis.cross(d);
+      if (!(t.norm() > S(1e-6))) {
+        set.drop(c, DropReason::kNoCentreDirection, double(t.norm()));
+        return;
+      }
+      const Vec3<S> tangent = t.normalized();
+      const double z_angle = out_of_plane(c.patch.normal(), tangent);
+      if (!(z_angle <= options.max_z_angle_deg)) {
+        set.drop(c, DropReason::kNormalAngle, z_angle);
+        return;
+      }
+      const double y_angle = out_of_plane(c.patch.pose().rotation.col(1), tangent);
+      if (!(y_angle <= options.max_y_angle_deg)) {
+        set.drop(c, DropReason::kCentreAngle, y_angle);
+        return;
+      }
+      const std::optional<TubeUnderPatch<S>> tube = tube_under_patch(c.patch, context.object);
+      if (!context.object.radius || !tube) return;
+      const Vec3<S> from_centre = tube->centre - context.object.centre;
+      const S along = axis.dot(from_centre);
+      const S across = (from_centre - along * axis).norm() - *context.object.radius;
+      const double offset = double(std::hypot(along, across) / tube->radius);
+      if (!(offset <= options.max_ring_offset)) set.drop(c, DropReason::kOffRing, offset);
     });
   }
 };

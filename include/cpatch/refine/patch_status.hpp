@@ -1,22 +1,24 @@
 #pragma once
 /// \file
-/// What became of a patch, in the words a report uses: one status per patch
-/// of a frame, the same strings as the `cpatch` tool's JSON ("selected",
-/// "accepted", "rejected_fit", "rejected_orientation", "rejected_curvature",
-/// "unreachable"), and the mapping from the refinement's DropReason.
+/// What became of a patch, in the words a report uses: the refinement's
+/// DropReason folded into the test family that dropped it, one status per
+/// patch of a frame, the same strings as the `cpatch` tool's JSON
+/// ("selected", "accepted", "rejected_fit", "rejected_orientation",
+/// "rejected_curvature", "unreachable"). The tasks' results and the
+/// pictures (cpatch::viz) share it.
 
 #include <cstdint>
 #include <string>
 
 #include "cpatch/refine/drop_reason.hpp"
 
-namespace cpatch::viz {
+namespace cpatch {
 
 enum class PatchStatus : std::uint8_t {
   kSelected,             ///< the chosen grasp
   kAccepted,             ///< passed every test, not chosen
   kRejectedFit,          ///< the fit failed or validation rejected it (residual, coverage)
-  kRejectedOrientation,  ///< Step 10: normal or centre direction out of range
+  kRejectedOrientation,  ///< Steps 8/10: no direction to the centre, z or y axis out of range, off the ring
   kRejectedCurvature,    ///< Step 11: too curved (or not convex) for the hand
   kUnreachable,          ///< Step 12/13: no arm configuration reaches it (or only a near-singular one)
 };
@@ -46,15 +48,18 @@ inline bool parse_patch_status(const std::string& name, PatchStatus* out) {
   return false;
 }
 
-/// The status of a candidate the refinement dropped for `reason` (kNone and
-/// kNotSelected: accepted; kCustom, whose stage is unknown: rejected_fit).
-inline PatchStatus patch_status(DropReason reason) {
+/// The status of a candidate that ended with `reason`; `selected` when it is
+/// the grasp's. kNone and kNotSelected: accepted; kCustom, whose stage is
+/// unknown: rejected_fit.
+inline PatchStatus patch_status(DropReason reason, bool selected = false) {
+  if (selected) return PatchStatus::kSelected;
   switch (reason) {
     case DropReason::kNone:
     case DropReason::kNotSelected: return PatchStatus::kAccepted;
     case DropReason::kNoCentreDirection:
     case DropReason::kNormalAngle:
-    case DropReason::kCentreAngle: return PatchStatus::kRejectedOrientation;
+    case DropReason::kCentreAngle:
+    case DropReason::kOffRing: return PatchStatus::kRejectedOrientation;
     case DropReason::kCurvatureTooHigh:
     case DropReason::kNotConvex: return PatchStatus::kRejectedCurvature;
     case DropReason::kGraspUnreachable:
@@ -70,4 +75,4 @@ inline PatchStatus patch_status(DropReason reason) {
   return PatchStatus::kRejectedFit;
 }
 
-}  // namespace cpatch::viz
+}  // namespace cpatch
