@@ -12,6 +12,15 @@
 #    same fuzz targets, coverage-guided, for a bounded time each
 #    (CPATCH_FUZZ_SECONDS, default 20). CPATCH_SANITIZE_LIBFUZZER=0 skips it.
 #
+# CPATCH_SANITIZE_SCOPE=ci (what .ci/run uses) keeps stage 1 inside the CI
+# budget: only the modules that take untrusted input or carry the numerics
+# the rest trusts (core, sensor, cloud, detect, validate, pcl), the fuzz
+# regression tests and the five fuzz targets (the fitter among them) with the
+# standalone driver; no libFuzzer stage. The fit, refine, robot, sim, viz
+# and task tests instantiate the fitter and the pipeline many times over and
+# take most of an hour of compilation under the sanitizers on two cores: the
+# default scope (full) runs them too.
+#
 # Build trees: ./build-sanitize and ./build-fuzz (set CPATCH_SANITIZE_JOBS to
 # change the parallelism, default nproc). Each stage prints how long its
 # build and its tests took.
@@ -27,6 +36,15 @@ common=(-DCPATCH_SANITIZE=ON -DCPATCH_BUILD_TOOLS=OFF -DCPATCH_BUILD_EXAMPLES=OF
         -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1")
 
 fuzz_targets=(patch_decode_fuzz stage_spec_fuzz fit_fuzz organized_fuzz pcd_fuzz)
+scope="${CPATCH_SANITIZE_SCOPE:-full}"
+case "$scope" in
+  full) ;;
+  ci) ;;
+  *) echo "sanitize: CPATCH_SANITIZE_SCOPE = '$scope', expected full or ci" >&2; exit 2 ;;
+esac
+ci_targets=(core_test sensor_test cloud_test detect_test validate_test pcl_test
+            fuzz_regression_test pcd_regression_test "${fuzz_targets[@]}")
+ci_labels='^(core|sensor|cloud|detect|validate|pcl|fuzz|fuzz-regression)$'
 
 timed() {  # timed <what> <command...>: runs it, then prints its wall time
   local what="$1" start=$SECONDS
@@ -42,8 +60,14 @@ configure() {  # configure <dir> <args...>: quiet unless it fails
   rm -f "$dir.configure.log"
 }
 
-echo "== sanitize: g++ ASan+UBSan unit tests and fuzz replay (build-sanitize)"
+echo "== sanitize: g++ ASan+UBSan unit tests and fuzz replay (build-sanitize, scope $scope)"
 configure build-sanitize "${common[@]}" -DCPATCH_BUILD_TESTS=ON
+if [ "$scope" = ci ]; then
+  timed "build (build-sanitize)" cmake --build build-sanitize -j"$jobs" --target "${ci_targets[@]}"
+  timed "unit tests and fuzz replay (build-sanitize)" \
+    ctest --test-dir build-sanitize --output-on-failure -j"$jobs" -L "$ci_labels" -LE "fuzz-long|load"
+  exit 0
+fi
 timed "build (build-sanitize)" cmake --build build-sanitize -j"$jobs"
 timed "unit tests and fuzz replay (build-sanitize)" \
   ctest --test-dir build-sanitize --output-on-failure -j"$jobs" -L "unit|fuzz" -LE "fuzz-long|load"

@@ -345,7 +345,7 @@ TEST(StageRegistry, ErrorsNameTheStageAndField) {
       << why;
   EXPECT_FALSE(registry.make({"orientation", {{"max_z_angle", "30"}}}, &stage, &why));
   EXPECT_NE(why.find("stage 'orientation': unknown option 'max_z_angle' (known: max_z_angle_deg, max_y_angle_deg, "
-                     "centre_direction, max_ring_offset)"),
+                     "centre_direction, max_ring_offset, max_ring_offset_sigmas)"),
             std::string::npos)
       << why;
   EXPECT_FALSE(registry.make({"orientation", {{"max_z_angle_deg", "30x"}}}, &stage, &why));

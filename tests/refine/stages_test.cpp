@@ -450,6 +450,31 @@ TEST(OrientationStage, AlongTheObjectAxisThePatchMustRunAlongTheRing) {
   EXPECT_EQ(seen.candidates[0].reason, DropReason::kNormalAngle);
 }
 
+TEST(OrientationStage, RingTestAllowsForTheSensorNoise) {
+  // A tube 3 cm inside a ring (tube radius 2 cm): 1.5 tube radii off. The
+  // limit is 1 tube radius plus 1 sigma of depth noise: 1.2 at 1 m (kept
+  // out), 2.8 at 3 m (let in: a far patch's depth is that uncertain).
+  const DisparityRangeError kinect = DisparityRangeError::kinect();
+  for (const double depth : {1.0, 3.0}) {
+    RefineContext<double> ctx = valve_context_at(depth);
+    ctx.approach = Approach::kAlongObjectAxis;
+    ctx.sensor = kinect;
+    const Vec3d a = *ctx.object.axis;
+    const Vec3d radial = a.unitOrthogonal();
+    const Patchd front = tube_patch(ctx.object, 0.0, 0.0);
+    CandidateSet<double> set = set_of({Patchd(front.surface(), front.bound(),
+                                              {front.pose().rotation, Vec3d(front.center() - 0.03 * radial)})});
+    run_one(OrientationStage{}, set, ctx);
+    const double limit = 1.0 + kinect.depth_sigma(depth - 0.02) / 0.02;
+    if (limit < 1.5) {
+      EXPECT_EQ(set.candidates[0].reason, DropReason::kOffRing) << depth;
+    } else {
+      EXPECT_TRUE(set.candidates[0].kept()) << depth << " " << to_string(set.candidates[0].reason);
+    }
+    EXPECT_EQ(depth < 2.0, limit < 1.5);
+  }
+}
+
 TEST(OrientationStage, OptionsNameTheField) {
   OrientationStageOptions o;
   o.max_z_angle_deg = 200;

@@ -5,9 +5,12 @@
 /// direction the hand approaches from, and (for the robot stages) the arm.
 /// Read-only during a run; the stages' own settings live in their Options.
 
+#include <algorithm>
+#include <cmath>
 #include <optional>
 #include <string>
 
+#include "cpatch/core/patch.hpp"
 #include "cpatch/refine/object_model.hpp"
 #include "cpatch/robot/chain.hpp"
 #include "cpatch/sensor/range_error_model.hpp"
@@ -40,7 +43,8 @@ struct RefineContext {
   /// What the grasp frame's z axis points at; kAlongObjectAxis needs ObjectModel::axis.
   Approach approach = Approach::kFromViewpoint;
   /// The range-error model of the points, for stages whose thresholds grow
-  /// with the sensor's noise (ValidationStage); none: fixed thresholds.
+  /// with the sensor's noise (ValidationStage, OrientationStage's ring
+  /// test); none: fixed thresholds.
   std::optional<SensorModel> sensor;
   /// The arm whose tool frame is the hand, with T_sensor_base set; needed by
   /// ReachabilityStage and MinTorqueStage. Not owned; must outlive the run.
@@ -98,6 +102,16 @@ Vec3<S> approach_direction(const RefineContext<S>& context, const Vec3<S>& p) {
   const S n = d.norm();
   if (!(n > S(0))) return Vec3<S>::Zero();
   return d / n;
+}
+
+/// The standard deviation [m] of the sensor's range noise along the patch
+/// normal at the patch centre, sqrt(n^T C n); 0 without a sensor model.
+template <typename S>
+double noise_along_normal(const RefineContext<S>& context, const Patch<S>& p) {
+  if (!context.sensor) return 0.0;
+  const Vec3d n = p.normal().template cast<double>();
+  const double variance = n.dot(covariance<double>(*context.sensor, p.center().template cast<double>()) * n);
+  return std::sqrt(std::max(variance, 0.0));
 }
 
 }  // namespace cpatch

@@ -30,9 +30,14 @@
 ///   tight direction runs around the ring, fails it.
 /// - ring test, when the object has a radius: the tube under the patch
 ///   (tube_under_patch()) must lie on the object's ring, its centre line
-///   within max_ring_offset tube radii of the ring's centre circle
-///   (kOffRing, value in tube radii). Far from the sensor a flat patch on a
-///   spoke or the hub passes both angle tests; it fails this one.
+///   within max_ring_offset tube radii of the ring's centre circle, plus
+///   max_ring_offset_sigmas standard deviations of the sensor's noise along
+///   the patch normal when the context has a sensor model (kOffRing, value
+///   and limit in tube radii). Far from the sensor a flat patch on a spoke
+///   or the hub passes both angle tests; it fails this one. The noise term
+///   is there because a patch's depth follows its seed's: the r-ball around
+///   a seed point that came out 2 cm too near keeps mostly the points that
+///   came out near too (depth noise is about 2 cm at 2.7 m).
 
 #include <algorithm>
 #include <cmath>
@@ -53,6 +58,9 @@ struct OrientationStageOptions {
   /// Along the axis: the largest distance of the tube under the patch from
   /// the object's ring [tube radii], in [0, 100].
   double max_ring_offset = 1.0;
+  /// ... plus this many standard deviations of the sensor's noise along the
+  /// patch normal (RefineContext::sensor), in [0, 100].
+  double max_ring_offset_sigmas = 1.0;
 
   bool validate(std::string* why = nullptr) const {
     auto fail = [&](const char* field, double v, const char* expected) {
@@ -68,6 +76,8 @@ struct OrientationStageOptions {
     const int d = static_cast<int>(centre_direction);
     if (d < 0 || d > 1) return fail("centre_direction", d, "in_plane or direct");
     if (!(max_ring_offset >= 0 && max_ring_offset <= 100)) return fail("max_ring_offset", max_ring_offset, "in [0, 100]");
+    if (!(max_ring_offset_sigmas >= 0 && max_ring_offset_sigmas <= 100))
+      return fail("max_ring_offset_sigmas", max_ring_offset_sigmas, "in [0, 100]");
     return true;
   }
   template <typename V>
@@ -76,6 +86,7 @@ struct OrientationStageOptions {
     v("max_y_angle_deg", max_y_angle_deg);
     v("centre_direction", centre_direction, kCentreDirectionNames);
     v("max_ring_offset", max_ring_offset);
+    v("max_ring_offset_sigmas", max_ring_offset_sigmas);
   }
 };
 
@@ -142,7 +153,9 @@ struct OrientationStage {
       const S along = axis.dot(from_centre);
       const S across = (from_centre - along * axis).norm() - *context.object.radius;
       const double offset = double(std::hypot(along, across) / tube->radius);
-      if (!(offset <= options.max_ring_offset)) set.drop(c, DropReason::kOffRing, offset);
+      const double limit =
+          options.max_ring_offset + options.max_ring_offset_sigmas * noise_along_normal(context, c.patch) / double(tube->radius);
+      if (!(offset <= limit)) set.drop(c, DropReason::kOffRing, offset);
     });
   }
 };

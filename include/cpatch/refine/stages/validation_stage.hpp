@@ -71,10 +71,7 @@ struct ValidationStage {
   /// The residual limit for patch `p` [m].
   template <typename S>
   double residual_limit(const Patch<S>& p, const RefineContext<S>& context) const {
-    if (!context.sensor || options.max_residual_sigmas == 0.0) return options.max_residual;
-    const Vec3d n = p.normal().template cast<double>();
-    const double variance = n.dot(covariance<double>(*context.sensor, p.center().template cast<double>()) * n);
-    return std::max(options.max_residual, options.max_residual_sigmas * std::sqrt(std::max(variance, 0.0)));
+    return std::max(options.max_residual, options.max_residual_sigmas * noise_along_normal(context, p));
   }
 
   template <typename S>
