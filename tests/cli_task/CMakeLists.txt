@@ -7,7 +7,7 @@ set(out "${CMAKE_CURRENT_BINARY_DIR}/out")
 file(MAKE_DIRECTORY "${out}")
 set(tool $<TARGET_FILE:cpatch_tool>)
 set(checks "${CMAKE_CURRENT_SOURCE_DIR}")
-set(usage_check "${PROJECT_SOURCE_DIR}/tests/sim/expect_usage_error.cmake")
+set(error_check "${PROJECT_SOURCE_DIR}/tests/support/expect_cli_error.cmake")
 
 # Bad clouds, written at configure time: an unorganized (height 1) cloud
 # and an organized one with every point NaN.
@@ -54,18 +54,19 @@ foreach(job "missing|${out}/no_such_file.pcd|cannot open"
   string(REPLACE ";" "|" pattern "${patterns}")
   cli_task_test(valve_rejects_${name} ${CMAKE_COMMAND} -DTOOL=${tool}
                 "-DARGS=valve|${file}|--out|${out}/rejected_${name}.json" "-DRESULT=${out}/rejected_${name}.json"
-                "-DEXPECT_ERROR=${pattern}" -P "${checks}/expect_data_error.cmake")
+                "-DEXPECT_ERROR=${pattern}" -DEXPECT_CODE=1 -P "${error_check}")
 endforeach()
 
 # Usage errors exit 2 with one line.
 foreach(bad "valve" "valve|${out}/valve.pcd" "valve|${out}/valve.pcd|--out|x.json|--hand-radius|0"
             "valve|${out}/valve.pcd|--out|x.json|--hand-radius|abc" "valve|${out}/valve.pcd|--out|x.json|--turn-deg|400"
             "valve|${out}/valve.pcd|--out|x.json|--robot|r2d2" "valve|${out}/valve.pcd|--out|x.json|--base-pose|1,2,3"
-            "valve|${out}/valve.pcd|--out|x.json|--bogus" "demo|--seed|-3" "demo|--hand-radius|-1" "demo|extra"
+            "valve|${out}/valve.pcd|--out|x.json|--bogus" "valve|${out}/valve.pcd|--out|x.json|--approach|sideways"
+            "experiment|valves|--approach|face-on" "demo|--seed|-3" "demo|--hand-radius|-1" "demo|extra"
             "experiment" "experiment|tables" "experiment|valves|--baseline" "grasp" "grasp|x.pcd")
   string(REGEX REPLACE "[^A-Za-z0-9]+" "_" bad_name "${bad}")
   string(REPLACE "${out}" "" bad_name "${bad_name}")
-  cli_task_test(usage${bad_name} ${CMAKE_COMMAND} -DTOOL=${tool} "-DARGS=${bad}" -P "${usage_check}")
+  cli_task_test(usage${bad_name} ${CMAKE_COMMAND} -DTOOL=${tool} "-DARGS=${bad}" -P "${error_check}")
 endforeach()
 
 # --help of each command: exit 0, the synopsis on stdout.

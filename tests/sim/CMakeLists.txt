@@ -33,7 +33,7 @@ if(TARGET cpatch_tool)
     string(REGEX REPLACE "[^A-Za-z0-9]+" "_" bad_name "${bad}")
     add_test(NAME sim.tool.render_rejects${bad_name}
              COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:cpatch_tool> "-DARGS=render|${bad}"
-                     -P "${CMAKE_CURRENT_SOURCE_DIR}/expect_usage_error.cmake")
+                     -P "${PROJECT_SOURCE_DIR}/tests/support/expect_cli_error.cmake")
     set_tests_properties(sim.tool.render_rejects${bad_name} PROPERTIES LABELS "unit;sim")
   endforeach()
 endif()

@@ -1,13 +1,17 @@
-# Runs TOOL with ARGS ("|"-separated) and requires the data-error contract:
-# exit code 1, nothing on stdout, exactly one line on stderr (matching
-# EXPECT_ERROR when given), and no RESULT file written.
+# Runs TOOL with ARGS ("|"-separated) and requires the cpatch tool's error
+# contract: exit code EXPECT_CODE (1: bad data, 2: bad usage; default 2),
+# nothing on stdout, exactly one line on stderr (matching EXPECT_ERROR when
+# given), and no RESULT file written (when given).
 string(REPLACE "|" ";" args "${ARGS}")
+if(NOT DEFINED EXPECT_CODE)
+  set(EXPECT_CODE 2)
+endif()
 if(RESULT)
   file(REMOVE "${RESULT}")
 endif()
 execute_process(COMMAND "${TOOL}" ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 1)
-  message(FATAL_ERROR "expected exit code 1, got '${rc}' (stderr: ${err})")
+if(NOT rc EQUAL EXPECT_CODE)
+  message(FATAL_ERROR "expected exit code ${EXPECT_CODE}, got '${rc}' (stderr: ${err})")
 endif()
 if(NOT out STREQUAL "")
   message(FATAL_ERROR "expected no stdout, got: ${out}")
