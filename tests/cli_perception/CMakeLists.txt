@@ -20,8 +20,8 @@ file(WRITE "${dir}/garbage.pcd" "this is not a point cloud\n")
 function(cli_error name code match)
   string(REPLACE ";" "|" args "${ARGN}")
   add_test(NAME cli_perception.${name}
-           COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:cpatch_tool> "-DARGS=${args}" -DCODE=${code} "-DMATCH=${match}"
-                   -P "${CMAKE_CURRENT_SOURCE_DIR}/expect_error.cmake")
+           COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:cpatch_tool> "-DARGS=${args}" -DEXPECT_CODE=${code}
+                   "-DEXPECT_ERROR=${match}" -P "${PROJECT_SOURCE_DIR}/tests/support/expect_cli_error.cmake")
   set_tests_properties(cli_perception.${name} PROPERTIES LABELS "unit;cli")
 endfunction()
 

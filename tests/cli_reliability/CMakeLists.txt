@@ -1,7 +1,7 @@
 # The `cpatch` tool on bad input: missing, truncated, unorganized, all-NaN
 # and non-PCD files, and bad option values. Each run must exit non-zero
 # (2 for usage errors, 1 for data errors) with one clear line on stderr
-# naming the problem (expect_error.cmake). Only commands of this branch:
+# naming the problem (tests/support/expect_cli_error.cmake). Only commands of this branch:
 # render, segment, evaluate.
 
 # The library's Options::validate() messages (field, value, expected).
@@ -38,8 +38,8 @@ file(WRITE "${bad}/empty.pcd" "")
 function(cli_error name rc regex)
   string(REPLACE ";" "|" args "${ARGN}")
   add_test(NAME cli.reliability.${name}
-           COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:cpatch_tool> "-DARGS=${args}" -DEXPECT_RC=${rc}
-                   "-DEXPECT_REGEX=${regex}" -P "${CMAKE_CURRENT_SOURCE_DIR}/expect_error.cmake")
+           COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:cpatch_tool> "-DARGS=${args}" -DEXPECT_CODE=${rc}
+                   "-DEXPECT_ERROR=${regex}" -P "${PROJECT_SOURCE_DIR}/tests/support/expect_cli_error.cmake")
   set_tests_properties(cli.reliability.${name} PROPERTIES LABELS "unit;cli")
 endfunction()
 
