@@ -442,6 +442,17 @@ TEST(OrientationStage, AlongTheObjectAxisThePatchMustRunAlongTheRing) {
   EXPECT_EQ(set.candidates[5].reason, DropReason::kOffRing);
   EXPECT_NEAR(set.candidates[5].drop_value, 1.5, 1e-9);
 
+  // A flat patch has no tighter direction: its y is not judged, its tube is
+  // (with the object's tube radius): on the ring it is kept, on the spoke not.
+  RefineContext<double> ring = ctx;
+  ring.object.tube_radius = 0.02;
+  auto flat = [](const Patchd& p) { return Patchd(Surface<double>::plane(), p.bound(), p.pose()); };
+  CandidateSet<double> flats = set_of({flat(spoke), flat(front)});
+  run_one(GraspFrameStage{}, flats, ring);
+  run_one(OrientationStage{}, flats, ring);
+  EXPECT_EQ(flats.candidates[0].reason, DropReason::kOffRing);
+  EXPECT_TRUE(flats.candidates[1].kept()) << to_string(flats.candidates[1].reason);
+
   RefineContext<double> paper = ctx;
   paper.approach = Approach::kFromViewpoint;
   CandidateSet<double> seen = set_of({front});

@@ -27,7 +27,10 @@
 ///   t the ring's tangent (axis x direction to the centre), at most phi_z;
 /// - y test: the same for the patch's y axis (its tighter principal
 ///   direction, across the tube), at most phi_y. A patch on a spoke, whose
-///   tight direction runs around the ring, fails it.
+///   tight direction runs around the ring, fails it. A patch with no
+///   tighter direction (kx == ky: a plane, as most patches are beyond 2 m
+///   where the depth noise hides a tube's curvature) skips it: its y axis
+///   is an accident of its points. The ring test below still judges it.
 /// - ring test, when the object has a radius: the tube under the patch
 ///   (tube_under_patch()) must lie on the object's ring, its centre line
 ///   within max_ring_offset tube radii of the ring's centre circle, plus
@@ -142,7 +145,8 @@ struct OrientationStage {
         set.drop(c, DropReason::kNormalAngle, z_angle);
         return;
       }
-      const double y_angle = out_of_plane(c.patch.pose().rotation.col(1), tangent);
+      const bool has_direction = c.patch.surface().kx() != c.patch.surface().ky();
+      const double y_angle = has_direction ? out_of_plane(c.patch.pose().rotation.col(1), tangent) : 0.0;
       if (!(y_angle <= options.max_y_angle_deg)) {
         set.drop(c, DropReason::kCentreAngle, y_angle);
         return;
