@@ -202,10 +202,10 @@ PcdReadResult read_pcd(const std::string& path, const PcdReadOptions& options) {
   // (segfault) and reads directories as files: refuse both before it runs.
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) return fail(PcdStatus::kMalformed, "not a regular file");
-  if (std::filesystem::file_size(path, ec) == 0 || ec) return fail(PcdStatus::kMalformed, "file is empty");
-  std::string why;
   const std::uintmax_t file_size = std::filesystem::file_size(path, ec);
-  if (ec || !plausible_header(path, file_size, &why)) return fail(PcdStatus::kMalformed, ec ? "cannot read the file size" : why);
+  if (ec || file_size == 0) return fail(PcdStatus::kMalformed, "file is empty");
+  std::string why;
+  if (!plausible_header(path, file_size, &why)) return fail(PcdStatus::kMalformed, why);
 
   pcl::PCLPointCloud2 blob;
   {

@@ -151,8 +151,9 @@ struct OrientationStage {
         set.drop(c, DropReason::kCentreAngle, y_angle);
         return;
       }
+      if (!context.object.radius) return;
       const std::optional<TubeUnderPatch<S>> tube = tube_under_patch(c.patch, context.object);
-      if (!context.object.radius || !tube) return;
+      if (!tube) return;
       const Vec3<S> from_centre = tube->centre - context.object.centre;
       const S along = axis.dot(from_centre);
       const S across = (from_centre - along * axis).norm() - *context.object.radius;
