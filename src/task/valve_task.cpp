@@ -14,25 +14,70 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// Grid indices of n seeds on a ring's inliers, one per angular sector of
-/// the detected circle (the inlier nearest each sector's middle angle), in
-/// angular order.
-void sector_seeds(const OrganizedView& view, const ValveDetection& v, int n, std::vector<std::uint32_t>* out) {
+/// Angles about a detected ring: the ring's axis with two in-plane axes,
+/// angles in [0, 2 pi] measured from -u (the sectors' convention).
+struct RingAngles {
+  Vec3d centre, u, w;
+  explicit RingAngles(const Circle3d& ring)
+      : centre(ring.centre), u(ring.normal.unitOrthogonal()), w(ring.normal.cross(u)) {}
+  double of(const Vec3d& p) const {
+    const Vec3d d = p - centre;
+    return std::atan2(d.dot(w), d.dot(u)) + kPi<double>;
+  }
+  /// Unit in-plane direction from the centre at `angle`.
+  Vec3d direction(double angle) const { return -(std::cos(angle) * u + std::sin(angle) * w); }
+};
+
+/// How n seeds are shared among `allowed.size()` equal sectors of a ring:
+/// evenly among the allowed ones (every sector when none is allowed), each
+/// sector's share as that many equal sub-sectors. first[k] is sector k's
+/// first sub-sector, first[k + 1] - first[k] its count.
+std::vector<int> sub_sectors(int n, const std::vector<char>& allowed) {
+  const int sectors = static_cast<int>(allowed.size());
+  int m = 0;
+  for (const char a : allowed) m += a ? 1 : 0;
+  std::vector<int> first(static_cast<std::size_t>(sectors) + 1, 0);
+  for (int k = 0, rank = 0; k < sectors; ++k) {
+    int share = 0;
+    if (m == 0) {
+      share = n / sectors + (k < n % sectors ? 1 : 0);
+    } else if (allowed[static_cast<std::size_t>(k)]) {
+      share = n / m + (rank++ < n % m ? 1 : 0);
+    }
+    first[static_cast<std::size_t>(k) + 1] = first[static_cast<std::size_t>(k)] + share;
+  }
+  return first;
+}
+
+/// Grid indices of up to n seeds on a ring's inliers, in angular order. The
+/// ring is split into `allowed.size()` equal sectors about the detected axis
+/// and the seeds are shared among the allowed ones (sub_sectors); each
+/// sub-sector takes the inlier nearest its middle angle. With every sector
+/// allowed and as many sectors as seeds, that is one seed per sector.
+void sector_seeds(const OrganizedView& view, const ValveDetection& v, int n, const std::vector<char>& allowed,
+                  std::vector<std::uint32_t>* out) {
   out->clear();
-  if (n <= 0) return;
-  const Vec3d a = v.ring.normal, u = a.unitOrthogonal(), w = a.cross(u);
-  const double sector = 2.0 * kPi<double> / n;
-  std::vector<double> best(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
-  std::vector<std::uint32_t> pick(static_cast<std::size_t>(n), std::numeric_limits<std::uint32_t>::max());
+  const int sectors = static_cast<int>(allowed.size());
+  if (n <= 0 || sectors <= 0) return;
+  const std::vector<int> first = sub_sectors(n, allowed);
+  const RingAngles angles(v.ring);
+  const double sector = 2.0 * kPi<double> / sectors;
+  const std::size_t slots = static_cast<std::size_t>(first.back());
+  std::vector<double> best(slots, std::numeric_limits<double>::infinity());
+  std::vector<std::uint32_t> pick(slots, std::numeric_limits<std::uint32_t>::max());
   for (const std::uint32_t i : v.inliers) {
     if (i >= view.size() || !view.is_valid(i)) continue;
-    const Vec3d d = view.point(i).cast<double>() - v.ring.centre;
-    const double angle = std::atan2(d.dot(w), d.dot(u)) + kPi<double>;  // [0, 2 pi]
-    const int k = std::min(n - 1, static_cast<int>(angle / sector));
-    const double off = std::abs(angle - (k + 0.5) * sector);
-    if (off < best[static_cast<std::size_t>(k)]) {
-      best[static_cast<std::size_t>(k)] = off;
-      pick[static_cast<std::size_t>(k)] = i;
+    const double angle = angles.of(view.point(i).cast<double>());
+    const int k = std::min(sectors - 1, static_cast<int>(angle / sector));
+    const int share = first[static_cast<std::size_t>(k) + 1] - first[static_cast<std::size_t>(k)];
+    if (share == 0) continue;
+    const double local = angle - k * sector, width = sector / share;
+    const int sub = std::min(share - 1, static_cast<int>(local / width));
+    const std::size_t slot = static_cast<std::size_t>(first[static_cast<std::size_t>(k)] + sub);
+    const double off = std::abs(local - (sub + 0.5) * width);
+    if (off < best[slot]) {
+      best[slot] = off;
+      pick[slot] = i;
     }
   }
   for (const std::uint32_t i : pick) {
@@ -40,12 +85,30 @@ void sector_seeds(const OrganizedView& view, const ValveDetection& v, int n, std
   }
 }
 
-/// The baseline's hand pose at angle `t` on the detected circle: palm on the
-/// centre circle, z along the detected normal, y toward the detected centre.
-Patch<double> baseline_pose(const Circle3d& ring, double t, double hand_half_size) {
-  const Vec3d z = ring.normal, u = z.unitOrthogonal(), w = z.cross(u);
-  const Vec3d radial = std::cos(t) * u + std::sin(t) * w;
-  const Vec3d y = -radial;
+/// The ring inliers in the allowed sectors (all of them when none or all are).
+void inliers_in_sectors(const OrganizedView& view, const ValveDetection& v, const std::vector<char>& allowed,
+                        std::vector<std::uint32_t>* out) {
+  out->clear();
+  const int sectors = static_cast<int>(allowed.size());
+  const std::ptrdiff_t m = std::count(allowed.begin(), allowed.end(), char(1));
+  const bool any = m > 0 && m < sectors;  // else: every inlier
+  const RingAngles angles(v.ring);
+  const double sector = 2.0 * kPi<double> / std::max(1, sectors);
+  for (const std::uint32_t i : v.inliers) {
+    if (!any) {
+      out->push_back(i);
+      continue;
+    }
+    if (i >= view.size() || !view.is_valid(i)) continue;
+    const int k = std::min(sectors - 1, static_cast<int>(angles.of(view.point(i).cast<double>()) / sector));
+    if (allowed[static_cast<std::size_t>(k)]) out->push_back(i);
+  }
+}
+
+/// The hand pose at in-plane direction `radial` on the detected circle: palm
+/// on the centre circle, z along the detected normal, y toward the centre.
+Patch<double> circle_pose(const Circle3d& ring, const Vec3d& radial, double hand_half_size) {
+  const Vec3d z = ring.normal, y = -radial;
   Mat3d R;
   R << y.cross(z), y, z;
   return Patch<double>(Surface<double>::plane(), Bound<double>::circle(hand_half_size),
@@ -116,6 +179,36 @@ struct ValveTask::Buffers {
   BatchLocalizer<double, float> localizer;
   BatchLocalizationResult<double> localization;
   CandidateSet<double> set;
+  CandidateSet<double> probe;     // hand poses at the sectors' middles (seed_reachable_sectors)
+  std::vector<char> reachable;    // per sector
+  std::vector<std::uint32_t> pool;  // kUniform: the inliers seeds are drawn from
+
+  /// reachable[k]: the hand pose a patch at the middle of sector k of n
+  /// would give passes the pipeline's GraspFrameStage and ReachabilityStage.
+  /// The probe patch is the ideal one: flat, on the detected centre circle,
+  /// facing along the axis.
+  void reachable_sectors(const ValveTaskOptions& o, const RefineContext<double>& ctx, const ValveDetection& d,
+                         int n) {
+    probe.candidates.assign(static_cast<std::size_t>(n), Candidate<double>{});
+    probe.reports.clear();
+    probe.updated_object.reset();
+    const RingAngles angles(d.ring);
+    for (int k = 0; k < n; ++k) {
+      Candidate<double>& c = probe.candidates[static_cast<std::size_t>(k)];
+      c.seed = k;
+      c.patch = circle_pose(d.ring, angles.direction((k + 0.5) * 2.0 * kPi<double> / n), o.hand_half_size_m);
+      c.T_sensor_grasp = c.patch.pose();
+      c.T_sensor_hand = c.T_sensor_grasp;
+      c.fit.status = FitStatus::kConverged;
+    }
+    Pipeline<GraspFrameStage, ReachabilityStage> pipeline;
+    pipeline.stage<GraspFrameStage>() = o.pipeline.stage<GraspFrameStage>();
+    pipeline.stage<ReachabilityStage>() = o.pipeline.stage<ReachabilityStage>();
+    pipeline.stage<ReachabilityStage>().options.turn_deg = o.turn_deg;
+    reachable.assign(static_cast<std::size_t>(n), 0);
+    if (!pipeline.run(probe, ctx).ok()) return;  // the real run reports the problem
+    for (int k = 0; k < n; ++k) reachable[static_cast<std::size_t>(k)] = probe.candidates[static_cast<std::size_t>(k)].kept();
+  }
 
   /// Pipeline::run with each stage timed (the same checks and loop step).
   template <typename PipelineT>
@@ -150,12 +243,20 @@ struct ValveTask::Buffers {
   /// Stage III for one valve, then Stage IV; false after fail().
   bool run_patches(const ValveTaskOptions& o, const KinematicChain& robot, const OrganizedView& view,
                    const OrganizedCloud& cloud, ValveTaskValve& v, ValveTaskResult* out) {
-    ScopedTimer seeds_timer(&out->timings, "seeds");
     const int n = seed_count(o, v.detection);
-    if (o.seed_placement == SeedPlacement::kSectors) {
-      sector_seeds(view, v.detection, n, &seeds);
+    const RefineContext<double> ctx = context_for(o, v.detection, robot);
+    if (o.seed_reachable_sectors) {
+      ScopedTimer t(&out->timings, "seed_reachability");
+      reachable_sectors(o, ctx, v.detection, n);
     } else {
-      seeds = uniform_seeds(view, Span<const std::uint32_t>(v.detection.inliers), static_cast<std::size_t>(n), o.seed);
+      reachable.assign(static_cast<std::size_t>(n), 0);  // none marked: every sector
+    }
+    ScopedTimer seeds_timer(&out->timings, "seeds");
+    if (o.seed_placement == SeedPlacement::kSectors) {
+      sector_seeds(view, v.detection, n, reachable, &seeds);
+    } else {
+      inliers_in_sectors(view, v.detection, reachable, &pool);
+      seeds = uniform_seeds(view, Span<const std::uint32_t>(pool), static_cast<std::size_t>(n), o.seed);
     }
     seeds_timer.stop();
     ScopedTimer nb_timer(&out->timings, "neighbourhoods");
@@ -175,7 +276,7 @@ struct ValveTask::Buffers {
     ValveGraspPipeline pipeline = o.pipeline;
     pipeline.stage<CurvatureStage>().options.hand_half_size_m = o.hand_half_size_m;
     pipeline.stage<ReachabilityStage>().options.turn_deg = o.turn_deg;
-    run_timed(pipeline, context_for(o, v.detection, robot), v, out);
+    run_timed(pipeline, ctx, v, out);
     fill_status(v);
     for (std::size_t k = 0; k < set.candidates.size(); ++k) {
       const Candidate<double>& c = set.candidates[k];
@@ -205,7 +306,9 @@ struct ValveTask::Buffers {
     for (int k = 0; k < n; ++k) {
       Candidate<double>& c = set.candidates[static_cast<std::size_t>(k)];
       c.seed = k;
-      c.patch = baseline_pose(v.detection.ring, 2.0 * kPi<double> * k / n, o.hand_half_size_m);
+      // Angle 2 pi k / n from +u, i.e. pi + 2 pi k / n in the sectors' angles.
+      const double t = kPi<double> + 2.0 * kPi<double> * k / n;
+      c.patch = circle_pose(v.detection.ring, RingAngles(v.detection.ring).direction(t), o.hand_half_size_m);
       c.T_sensor_grasp = c.patch.pose();
       c.T_sensor_hand = c.T_sensor_grasp;
       c.fit.status = FitStatus::kConverged;

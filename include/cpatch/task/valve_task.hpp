@@ -75,6 +75,16 @@ struct ValveTaskOptions {
   int seeds_per_ring = 0;          ///< > 0 overrides Eq. 2, in [0, 1000]
   SeedPlacement seed_placement = SeedPlacement::kSectors;
   std::uint64_t seed = 1;          ///< for kUniform
+  /// Seed only where the arm can go: before any patch is fitted, the hand
+  /// pose a patch in the middle of each sector would give (Steps 8 and 12,
+  /// the pipeline's own GraspFrameStage and ReachabilityStage) is tested,
+  /// and the n_s seeds are shared among the reachable sectors, several per
+  /// sector when few are reachable. A patch the arm cannot reach is dropped
+  /// by Step 12 anyway; spending the seeds where it can gives the
+  /// validation (Step 9) more chances there, which counts at range, where
+  /// noise fails many honest patches. When no sector or every sector is
+  /// reachable the seeds are placed as without it.
+  bool seed_reachable_sectors = true;
   bool baseline = false;           ///< the paper's baseline (see the file comment)
   int max_valves = 8;              ///< valves refined per frame (the most inliers first), in [1, 64]
   ClusterModelOptions detection;   ///< Method I
