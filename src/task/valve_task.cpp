@@ -248,6 +248,7 @@ struct ValveTask::Buffers {
     if (o.seed_reachable_sectors) {
       ScopedTimer t(&out->timings, "seed_reachability");
       reachable_sectors(o, ctx, v.detection, n);
+      v.reachable_sectors = reachable;
     } else {
       reachable.assign(static_cast<std::size_t>(n), 0);  // none marked: every sector
     }

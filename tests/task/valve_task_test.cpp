@@ -83,6 +83,51 @@ TEST(ValveTask, FindsTheValveAndAGraspOnTheRing) {
   EXPECT_GE(r.result.timings.get("total"), r.result.timings.get("detection") + r.result.timings.get("localization"));
 }
 
+/// The sector of ValveTaskValve::reachable_sectors that point p falls in.
+int sector_of(const ValveDetection& d, const Vec3d& p, int sectors) {
+  const Vec3d a = d.ring.normal, u = a.unitOrthogonal(), w = a.cross(u), q = p - d.ring.centre;
+  const double angle = std::atan2(q.dot(w), q.dot(u)) + kPi<double>;
+  return std::min(sectors - 1, static_cast<int>(angle / (2.0 * kPi<double> / sectors)));
+}
+
+TEST(ValveTask, SeedsGoWhereTheArmCanReach) {
+  // Seen from 35 degrees off the axis the COMAN-like right arm reaches only
+  // part of the ring: every seed lies in a reachable sector, the sectors
+  // share all n_s seeds, and no fewer patches survive the reachability stage
+  // than when the seeds are spread over the whole ring.
+  const ValveScenario s = wall_valve(1.6, 35.0);
+  ASSERT_TRUE(s.ok());
+  ValveTaskOptions o;
+  ValveTask task(make_coman_like_upper_body(s.T_sensor_base), o);
+  const ValveTaskResult on = task.run(s.render.cloud);
+  task.options().seed_reachable_sectors = false;
+  const ValveTaskResult off = task.run(s.render.cloud);
+  ASSERT_TRUE(on.ok() && off.ok()) << on.message << off.message;
+  ASSERT_EQ(on.valves.size(), 1u);
+  ASSERT_EQ(off.valves.size(), 1u);
+  const ValveTaskValve& v = on.valves[0];
+  EXPECT_TRUE(off.valves[0].reachable_sectors.empty());
+  const int n = static_cast<int>(v.reachable_sectors.size());
+  ASSERT_EQ(n, 12);  // Eq. 2 for R = 12 cm, r = 4 cm
+  int reachable = 0;
+  for (const char r : v.reachable_sectors) reachable += r ? 1 : 0;
+  ASSERT_GT(reachable, 0);
+  ASSERT_LT(reachable, n) << "the scene should leave part of the ring out of reach";
+  EXPECT_EQ(v.patches.size(), off.valves[0].patches.size());
+  auto survivors = [](const ValveTaskValve& x) {
+    int k = 0;
+    for (const ValveTaskPatch& p : x.patches)
+      k += p.status == PatchStatus::kAccepted || p.status == PatchStatus::kSelected ? 1 : 0;
+    return k;
+  };
+  for (const ValveTaskPatch& p : v.patches) {
+    const Vec3d seed = s.render.cloud.points[static_cast<std::size_t>(p.seed_index)].cast<double>();
+    EXPECT_TRUE(v.reachable_sectors[static_cast<std::size_t>(sector_of(v.detection, seed, n))]) << p.seed_index;
+  }
+  EXPECT_GE(survivors(v), survivors(off.valves[0]));
+  EXPECT_GT(on.timings.get("seed_reachability"), 0.0);
+}
+
 TEST(ValveTask, BaselineGraspsTheDetectedCircle) {
   const TaskRun r = run_task(true);
   ASSERT_TRUE(r.result.ok()) << r.result.message;

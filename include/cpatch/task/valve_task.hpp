@@ -169,6 +169,11 @@ struct ValveTaskValve {
   std::vector<StageReport> reports;       ///< the refinement stages' reports
   GraspAffordance<double> grasp;          ///< status kFound or the reason there is none
   std::optional<double> refined_radius;   ///< Step 14's radius [m] (patches mode, grasp found)
+  /// Per sector of the ring, whether the probe pose there was reachable
+  /// (ValveTaskOptions::seed_reachable_sectors; empty when off or baseline).
+  /// Sector k of n covers the angles [k, k + 1) x 2 pi / n about the detected
+  /// normal a, measured from -u toward a x u with u = a.unitOrthogonal().
+  std::vector<char> reachable_sectors;
 };
 
 struct ValveTaskResult {
