@@ -14,6 +14,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// IK attempts (the warm start, then restarts) per probe pose.
+constexpr int kProbeIkAttempts = 2;
+
 /// Angles about a detected ring: the ring's axis with two in-plane axes,
 /// angles in [0, 2 pi] measured from -u (the sectors' convention).
 struct RingAngles {
@@ -205,6 +208,10 @@ struct ValveTask::Buffers {
     pipeline.stage<GraspFrameStage>() = o.pipeline.stage<GraspFrameStage>();
     pipeline.stage<ReachabilityStage>() = o.pipeline.stage<ReachabilityStage>();
     pipeline.stage<ReachabilityStage>().options.turn_deg = o.turn_deg;
+    // A probe only steers the seeds, so it may give up sooner than the real
+    // test: a pose out of reach runs every restart, most of the probe's time.
+    IkOptions& ik = pipeline.stage<ReachabilityStage>().options.ik;
+    ik.max_attempts = std::min(ik.max_attempts, kProbeIkAttempts);
     reachable.assign(static_cast<std::size_t>(n), 0);
     if (!pipeline.run(probe, ctx).ok()) return;  // the real run reports the problem
     for (int k = 0; k < n; ++k) reachable[static_cast<std::size_t>(k)] = probe.candidates[static_cast<std::size_t>(k)].kept();
