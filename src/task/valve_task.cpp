@@ -118,6 +118,25 @@ Patch<double> circle_pose(const Circle3d& ring, const Vec3d& radial, double hand
                        {R, ring.centre + ring.radius * radial});
 }
 
+/// n hand poses on the detected circle as candidates, the k-th at the
+/// sectors' angle `angle(k)`, taken as fitted (the baseline and the
+/// reachability probe: no patch behind them).
+template <typename AngleOf>
+void circle_candidates(const Circle3d& ring, int n, double hand_half_size, AngleOf angle, CandidateSet<double>* set) {
+  set->candidates.assign(static_cast<std::size_t>(n), Candidate<double>{});
+  set->reports.clear();
+  set->updated_object.reset();
+  const RingAngles angles(ring);
+  for (int k = 0; k < n; ++k) {
+    Candidate<double>& c = set->candidates[static_cast<std::size_t>(k)];
+    c.seed = k;
+    c.patch = circle_pose(ring, angles.direction(angle(k)), hand_half_size);
+    c.T_sensor_grasp = c.patch.pose();
+    c.T_sensor_hand = c.T_sensor_grasp;
+    c.fit.status = FitStatus::kConverged;
+  }
+}
+
 void fail(ValveTaskResult* out, ValveTaskStatus s, std::string m) {
   out->status = s;
   out->message = std::move(m);
@@ -192,18 +211,7 @@ struct ValveTask::Buffers {
   /// facing along the axis.
   void reachable_sectors(const ValveTaskOptions& o, const RefineContext<double>& ctx, const ValveDetection& d,
                          int n) {
-    probe.candidates.assign(static_cast<std::size_t>(n), Candidate<double>{});
-    probe.reports.clear();
-    probe.updated_object.reset();
-    const RingAngles angles(d.ring);
-    for (int k = 0; k < n; ++k) {
-      Candidate<double>& c = probe.candidates[static_cast<std::size_t>(k)];
-      c.seed = k;
-      c.patch = circle_pose(d.ring, angles.direction((k + 0.5) * 2.0 * kPi<double> / n), o.hand_half_size_m);
-      c.T_sensor_grasp = c.patch.pose();
-      c.T_sensor_hand = c.T_sensor_grasp;
-      c.fit.status = FitStatus::kConverged;
-    }
+    circle_candidates(d.ring, n, o.hand_half_size_m, [n](int k) { return (k + 0.5) * 2.0 * kPi<double> / n; }, &probe);
     Pipeline<GraspFrameStage, ReachabilityStage> pipeline;
     pipeline.stage<GraspFrameStage>() = o.pipeline.stage<GraspFrameStage>();
     pipeline.stage<ReachabilityStage>() = o.pipeline.stage<ReachabilityStage>();
@@ -308,19 +316,9 @@ struct ValveTask::Buffers {
   void run_baseline(const ValveTaskOptions& o, const KinematicChain& robot, ValveTaskValve& v, ValveTaskResult* out) {
     ScopedTimer timer(&out->timings, "baseline_poses");
     const int n = std::max(1, seed_count(o, v.detection));
-    set.candidates.assign(static_cast<std::size_t>(n), Candidate<double>{});
-    set.reports.clear();
-    set.updated_object.reset();
-    for (int k = 0; k < n; ++k) {
-      Candidate<double>& c = set.candidates[static_cast<std::size_t>(k)];
-      c.seed = k;
-      // Angle 2 pi k / n from +u, i.e. pi + 2 pi k / n in the sectors' angles.
-      const double t = kPi<double> + 2.0 * kPi<double> * k / n;
-      c.patch = circle_pose(v.detection.ring, RingAngles(v.detection.ring).direction(t), o.hand_half_size_m);
-      c.T_sensor_grasp = c.patch.pose();
-      c.T_sensor_hand = c.T_sensor_grasp;
-      c.fit.status = FitStatus::kConverged;
-    }
+    // Angle 2 pi k / n from +u, i.e. pi + 2 pi k / n in the sectors' angles.
+    circle_candidates(v.detection.ring, n, o.hand_half_size_m,
+                      [n](int k) { return kPi<double> + 2.0 * kPi<double> * k / n; }, &set);
     timer.stop();
     Pipeline<ReachabilityStage, MinTorqueStage> pipeline;
     pipeline.stage<ReachabilityStage>() = o.pipeline.stage<ReachabilityStage>();
