@@ -3,23 +3,23 @@
 #
 # 1. g++, Debug -O1 -g1, CPATCH_SANITIZE: every unit test the build has
 #    (label unit: core, sensor, fit, validate, cloud, detect, pcl, sim, robot,
-#    refine, viz, task, the fuzz regression tests) and the fuzz targets with
-#    the standalone driver (corpus replay + bounded mutations). Only the test
-#    targets are built: the tool, Ceres, benchmarks and examples are off (the
-#    option CPATCH_SANITIZE still builds them when they are on). -g1 (line
-#    tables) keeps file:line in the reports and compiles faster than -g.
+#    refine, viz, task, properties, the fuzz regression tests) and the fuzz
+#    targets with the standalone driver (corpus replay + bounded mutations).
+#    Only the test targets are built: the tool, Ceres, benchmarks and
+#    examples are off (the option CPATCH_SANITIZE still builds them when they
+#    are on). -g1 (line tables) keeps file:line in the reports and compiles
+#    faster than -g.
 # 2. clang++ with libFuzzer (when clang++ can link -fsanitize=fuzzer): the
 #    same fuzz targets, coverage-guided, for a bounded time each
-#    (CPATCH_FUZZ_SECONDS, default 20). CPATCH_SANITIZE_LIBFUZZER=0 skips it.
+#    (CPATCH_FUZZ_SECONDS, default 20). CPATCH_SANITIZE_LIBFUZZER=0 skips it
+#    (.ci/run does: the Release test command already runs the short fuzz
+#    label).
 #
-# CPATCH_SANITIZE_SCOPE=ci (what .ci/run uses) keeps stage 1 inside the CI
-# budget: only the modules that take untrusted input or carry the numerics
-# the rest trusts (core, sensor, cloud, detect, validate, pcl), the fuzz
-# regression tests and the five fuzz targets (the fitter among them) with the
-# standalone driver; no libFuzzer stage. The fit, refine, robot, sim, viz
-# and task tests instantiate the fitter and the pipeline many times over and
-# take most of an hour of compilation under the sanitizers on two cores: the
-# default scope (full) runs them too.
+# Both builds are unity builds (CMAKE_UNITY_BUILD): a target's sources are
+# compiled as one translation unit, so the heavy headers (Eigen, the fitter,
+# Method I, the pipeline) are parsed and instantiated once per test program
+# instead of once per test file. That is what brings stage 1 from about an
+# hour of compilation on two cores to about a quarter of one.
 #
 # Build trees: ./build-sanitize and ./build-fuzz (set CPATCH_SANITIZE_JOBS to
 # change the parallelism, default nproc). Each stage prints how long its
@@ -33,18 +33,9 @@ export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
 
 common=(-DCPATCH_SANITIZE=ON -DCPATCH_BUILD_TOOLS=OFF -DCPATCH_BUILD_EXAMPLES=OFF
         -DCPATCH_BUILD_BENCHMARKS=OFF -DCPATCH_BUILD_CERES=OFF -DCPATCH_BUILD_FUZZ=ON
-        -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1")
+        -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-O1 -g1" -DCMAKE_UNITY_BUILD=ON)
 
 fuzz_targets=(patch_decode_fuzz stage_spec_fuzz fit_fuzz organized_fuzz pcd_fuzz)
-scope="${CPATCH_SANITIZE_SCOPE:-full}"
-case "$scope" in
-  full) ;;
-  ci) ;;
-  *) echo "sanitize: CPATCH_SANITIZE_SCOPE = '$scope', expected full or ci" >&2; exit 2 ;;
-esac
-ci_targets=(core_test sensor_test cloud_test detect_test validate_test pcl_test
-            fuzz_regression_test pcd_regression_test "${fuzz_targets[@]}")
-ci_labels='^(core|sensor|cloud|detect|validate|pcl|fuzz|fuzz-regression)$'
 
 timed() {  # timed <what> <command...>: runs it, then prints its wall time
   local what="$1" start=$SECONDS
@@ -60,14 +51,8 @@ configure() {  # configure <dir> <args...>: quiet unless it fails
   rm -f "$dir.configure.log"
 }
 
-echo "== sanitize: g++ ASan+UBSan unit tests and fuzz replay (build-sanitize, scope $scope)"
+echo "== sanitize: g++ ASan+UBSan unit tests and fuzz replay (build-sanitize)"
 configure build-sanitize "${common[@]}" -DCPATCH_BUILD_TESTS=ON
-if [ "$scope" = ci ]; then
-  timed "build (build-sanitize)" cmake --build build-sanitize -j"$jobs" --target "${ci_targets[@]}"
-  timed "unit tests and fuzz replay (build-sanitize)" \
-    ctest --test-dir build-sanitize --output-on-failure -j"$jobs" -L "$ci_labels" -LE "fuzz-long|load"
-  exit 0
-fi
 timed "build (build-sanitize)" cmake --build build-sanitize -j"$jobs"
 timed "unit tests and fuzz replay (build-sanitize)" \
   ctest --test-dir build-sanitize --output-on-failure -j"$jobs" -L "unit|fuzz" -LE "fuzz-long|load"

@@ -8,6 +8,7 @@ function(cpatch_add_gtest name)
   cmake_parse_arguments(ARG "USES_PCL" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE cpatch::core ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE "${PROJECT_SOURCE_DIR}/tests")  # support/ helpers
   target_compile_definitions(${name} PRIVATE CPATCH_DATA_DIR="${CPATCH_DATA_DIR}"
                                              CPATCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   if(ARG_USES_PCL)

@@ -14,4 +14,10 @@ inline void remove_partial_output(const std::string& path) {
   if (::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode)) std::remove(path.c_str());
 }
 
+/// Stores `message` in `*error` (when given) and returns false.
+inline bool fail(std::string* error, const std::string& message) {
+  if (error) *error = message;
+  return false;
+}
+
 }  // namespace cpatch::viz::detail

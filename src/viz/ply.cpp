@@ -48,18 +48,13 @@ std::vector<unsigned char> body(const PlyScene& scene) {
   return out;
 }
 
-bool fail(std::string* error, const std::string& message) {
-  if (error) *error = message;
-  return false;
-}
-
 }  // namespace
 
 bool write_ply(const PlyScene& scene, const std::string& path, std::string* error) {
   std::string why;
-  if (!scene.validate(&why)) return fail(error, "write_ply: " + path + ": " + why);
+  if (!scene.validate(&why)) return detail::fail(error, "write_ply: " + path + ": " + why);
   std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (!file) return fail(error, "write_ply: cannot open " + path + " for writing: " + std::strerror(errno));
+  if (!file) return detail::fail(error, "write_ply: cannot open " + path + " for writing: " + std::strerror(errno));
   const std::string head = header(scene.vertices.size(), scene.triangles.size());
   const std::vector<unsigned char> data = body(scene);
   bool ok = std::fwrite(head.data(), 1, head.size(), file) == head.size();
@@ -69,7 +64,7 @@ bool write_ply(const PlyScene& scene, const std::string& path, std::string* erro
   ok = std::fclose(file) == 0 && ok;
   if (ok) return true;
   detail::remove_partial_output(path);
-  return fail(error, "write_ply: cannot write " + path + ": " + std::strerror(write_errno));
+  return detail::fail(error, "write_ply: cannot write " + path + ": " + std::strerror(write_errno));
 }
 
 }  // namespace cpatch::viz

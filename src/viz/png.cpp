@@ -58,20 +58,15 @@ bool write_rows(const Image& image, int level, std::FILE* file, PngErrorSink* si
   return true;
 }
 
-bool fail(std::string* error, const std::string& message) {
-  if (error) *error = message;
-  return false;
-}
-
 }  // namespace
 
 bool write_png(const Image& image, const std::string& path, const PngOptions& options, std::string* error) {
   std::string why;
-  if (!options.validate(&why)) return fail(error, "write_png: " + path + ": " + why);
-  if (image.empty()) return fail(error, "write_png: " + path + ": the image is empty (" + std::to_string(image.width()) +
+  if (!options.validate(&why)) return detail::fail(error, "write_png: " + path + ": " + why);
+  if (image.empty()) return detail::fail(error, "write_png: " + path + ": the image is empty (" + std::to_string(image.width()) +
                                             "x" + std::to_string(image.height()) + ")");
   std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (!file) return fail(error, "write_png: cannot open " + path + " for writing: " + std::strerror(errno));
+  if (!file) return detail::fail(error, "write_png: cannot open " + path + " for writing: " + std::strerror(errno));
   PngErrorSink sink;
   const bool written = write_rows(image, options.compression_level, file, &sink);
   const bool flushed = std::fflush(file) == 0;
@@ -79,8 +74,8 @@ bool write_png(const Image& image, const std::string& path, const PngOptions& op
   const bool closed = std::fclose(file) == 0;
   if (written && flushed && closed) return true;
   detail::remove_partial_output(path);
-  if (!written) return fail(error, "write_png: " + path + ": " + sink.message);
-  return fail(error, "write_png: cannot write " + path + ": " + std::strerror(flush_errno));
+  if (!written) return detail::fail(error, "write_png: " + path + ": " + sink.message);
+  return detail::fail(error, "write_png: cannot write " + path + ": " + std::strerror(flush_errno));
 }
 
 }  // namespace cpatch::viz

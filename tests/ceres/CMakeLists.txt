@@ -5,4 +5,3 @@ find_package(GTest REQUIRED)  # GTest::gmock: Ceres's manifold test matchers nee
 cpatch_add_gtest(ceres_test
   SOURCES patch_pose_manifold_test.cpp ceres_residual_test.cpp ceres_patch_fitter_test.cpp fit_regression_test.cpp
   LIBS cpatch::ceres GTest::gmock)
-target_include_directories(ceres_test PRIVATE "${PROJECT_SOURCE_DIR}/tests")

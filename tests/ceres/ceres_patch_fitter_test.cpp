@@ -8,14 +8,15 @@
 #include <gtest/gtest.h>
 
 #include "support/synthetic_patch.hpp"
+#include "support/test_helpers.hpp"
 
 namespace cpatch {
 namespace {
 
+using testing::angle_between;
+
 using testing::reference_patch;
 using testing::sample_patch;
-
-double angle(const Vec3d& a, const Vec3d& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
 
 Patchd posed(const Surface<double>& s, const Bound<double>& b) {
   const Mat3d R = so3_exp(Vec3d(0.2, 0.4, -0.7)) * Mat3d(Vec3d(-1, 1, -1).asDiagonal());
@@ -96,7 +97,7 @@ Agreement compare(const FitResult<double>& a, const FitResult<double>& b) {
                              std::abs(a.patch.surface().ky() - b.patch.surface().ky()));
   g.k_sigma = ratio(dk, std::sqrt(std::max(C(kCovKx, kCovKx), C(kCovKy, kCovKy))));
   g.k_rel = dk / std::max(1.0, a.patch.surface().max_abs_curvature());
-  g.normal_sigma = ratio(angle(a.patch.normal(), b.patch.normal()),
+  g.normal_sigma = ratio(angle_between(a.patch.normal(), b.patch.normal()),
                          std::sqrt(std::max(C(kCovRotX, kCovRotX), C(kCovRotY, kCovRotY))));
   g.apex_sigma = ratio((a.patch.center() - b.patch.center()).norm(),
                        std::sqrt(C(kCovCx, kCovCx) + C(kCovCy, kCovCy) + C(kCovCz, kCovCz)));
@@ -247,7 +248,7 @@ TEST(CeresPatchFitter, AutomaticTypeRefitsInTheReducedForm) {
   EXPECT_EQ(r.patch.surface().type(), SurfaceType::kCylindricParaboloid);
   EXPECT_EQ(report.solves.size(), 2u);
   EXPECT_NEAR(r.patch.surface().ky(), 12.0, 1e-8);
-  EXPECT_LT(angle(r.patch.normal(), truth.normal()), 1e-9);
+  EXPECT_LT(angle_between(r.patch.normal(), truth.normal()), 1e-9);
   EXPECT_EQ(r.parameters, 5);
 }
 

@@ -1,4 +1,3 @@
 cpatch_add_gtest(cloud_test
   SOURCES organized_view_test.cpp intrinsics_estimation_test.cpp neighbourhood_test.cpp seeds_test.cpp
   LABELS cloud)
-target_include_directories(cloud_test PRIVATE "${PROJECT_SOURCE_DIR}/tests")

@@ -9,13 +9,17 @@
 #include <string>
 #include <vector>
 
+#include "support/test_helpers.hpp"
+
 namespace cpatch {
 namespace {
+
+using testing::describe;
 
 /// Every surface type with every bound it can carry, at assorted poses
 /// (identity, a generic one, a half turn).
 template <typename S>
-std::vector<Patch<S>> all_patches() {
+std::vector<Patch<S>> encodable_patches() {
   const std::vector<RigidTransform<S>> poses = {
       RigidTransform<S>::identity(),
       RigidTransform<S>::from_rotation_vector(Vec3<S>(S(0.4), S(-0.3), S(1.1)), Vec3<S>(S(0.21), S(-0.13), S(0.97))),
@@ -34,11 +38,6 @@ std::vector<Patch<S>> all_patches() {
     patches.emplace_back(Surface<S>::plane(), Bound<S>::convex_quad(S(0.03), S(0.02), S(0.015), S(0.025), S(1.2)), pose);
   }
   return patches;
-}
-
-template <typename S>
-std::string describe(const Patch<S>& p) {
-  return std::string(to_string(p.surface().type())) + " + " + to_string(p.bound().type());
 }
 
 /// Expects b to be a within float32 rounding. Tolerances: every slot is
@@ -71,7 +70,7 @@ TYPED_TEST_SUITE(PatchEncoding, Scalars);
 
 TYPED_TEST(PatchEncoding, RoundTripsEveryTypeIntoFloatAndDouble) {
   using S = TypeParam;
-  for (const auto& patch : all_patches<S>()) {
+  for (const auto& patch : encodable_patches<S>()) {
     const EncodedPatch e = encode(patch);
     ASSERT_EQ(e.size, encoded_size(patch)) << describe(patch);
     const auto d = decode_patch<double>(e.data(), e.size);
@@ -91,7 +90,7 @@ TYPED_TEST(PatchEncoding, RecordSizes) {
   EXPECT_EQ(encoded_size(BoundType::kEllipse), 44u);
   EXPECT_EQ(encoded_size(BoundType::kRectangle), 44u);
   EXPECT_EQ(encoded_size(BoundType::kConvexQuad), 48u);
-  for (const auto& patch : all_patches<S>()) {
+  for (const auto& patch : encodable_patches<S>()) {
     const std::size_t n = encoded_size(patch);
     std::vector<std::uint8_t> buf(n + 8, 0xAB);
     EXPECT_EQ(encode(patch, buf.data(), n - 1), 0u) << describe(patch);

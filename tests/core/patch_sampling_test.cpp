@@ -6,8 +6,12 @@
 #include <string>
 #include <vector>
 
+#include "support/test_helpers.hpp"
+
 namespace cpatch {
 namespace {
+
+using testing::describe;
 
 template <typename S>
 RigidTransform<S> some_pose() {
@@ -17,7 +21,7 @@ RigidTransform<S> some_pose() {
 /// One patch per surface type, with the bound types each can carry (quads
 /// only on planes), sized like a hand-sized patch.
 template <typename S>
-std::vector<Patch<S>> all_patches() {
+std::vector<Patch<S>> sampled_patches() {
   const auto pose = some_pose<S>();
   const std::vector<Bound<S>> bounds = {Bound<S>::circle(S(0.02)), Bound<S>::ellipse(S(0.03), S(0.015)),
                                         Bound<S>::rectangle(S(0.025), S(0.012))};
@@ -31,11 +35,6 @@ std::vector<Patch<S>> all_patches() {
   }
   patches.emplace_back(Surface<S>::plane(), Bound<S>::convex_quad(S(0.03), S(0.02), S(0.015), S(0.025), S(1.2)), pose);
   return patches;
-}
-
-template <typename S>
-std::string describe(const Patch<S>& p) {
-  return std::string(to_string(p.surface().type())) + " + " + to_string(p.bound().type());
 }
 
 template <typename S>
@@ -64,7 +63,7 @@ void expect_on_patch(const Patch<S>& patch, const Vec3<S>& p_sensor, double tol,
 
 TYPED_TEST(PatchSampling, GridPointsLieOnTheSurfaceInsideTheBound) {
   using S = TypeParam;
-  for (const auto& patch : all_patches<S>()) {
+  for (const auto& patch : sampled_patches<S>()) {
     const auto points = sample_grid(patch, 20);
     ASSERT_FALSE(points.empty()) << describe(patch);
     for (const auto& p : points) expect_on_patch(patch, p, this->kPointTol, this->kShrink);
@@ -157,7 +156,7 @@ double mesh_area(const PatchMesh<S>& mesh) {
 
 TYPED_TEST(PatchSampling, MeshVerticesLieOnTheSurfaceInsideTheBoundWithTheirNormals) {
   using S = TypeParam;
-  for (const auto& patch : all_patches<S>()) {
+  for (const auto& patch : sampled_patches<S>()) {
     const auto mesh = triangulate(patch, 6, 24);
     ASSERT_EQ(mesh.vertices.size(), mesh.normals.size());
     ASSERT_GE(mesh.vertices.size(), 1u + 6 * 24) << describe(patch);  // polygons may add up to 4 samples per ring
@@ -177,7 +176,7 @@ TYPED_TEST(PatchSampling, MeshCountsAndIndices) {
   const auto mesh = triangulate(patch, 5, 17);
   EXPECT_EQ(mesh.vertices.size(), 1u + 5 * 17);
   EXPECT_EQ(mesh.triangles.size(), 17u * (2 * 5 - 1));  // the fan, then two per cell
-  for (const auto& patch2 : all_patches<S>()) {
+  for (const auto& patch2 : sampled_patches<S>()) {
     const auto m = triangulate(patch2, 3, 12);
     for (const auto& t : m.triangles) {
       for (const int v : t) {
@@ -191,7 +190,7 @@ TYPED_TEST(PatchSampling, MeshCountsAndIndices) {
 
 TYPED_TEST(PatchSampling, MeshTrianglesAreCounterClockwiseSeenFromPlusZ) {
   using S = TypeParam;
-  for (const auto& patch : all_patches<S>()) {
+  for (const auto& patch : sampled_patches<S>()) {
     const auto mesh = triangulate(patch, 6, 24);
     ASSERT_FALSE(mesh.triangles.empty());
     for (const auto& t : mesh.triangles) {

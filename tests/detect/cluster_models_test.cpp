@@ -3,16 +3,15 @@
 #include <gtest/gtest.h>
 
 #include "cloud/synthetic_scene.hpp"
+#include "support/test_helpers.hpp"
 
 namespace cpatch {
 namespace {
 
+using testing::axis_angle_deg;
+
 using testing::NoiseModel;
 using testing::Scene;
-
-double angle_deg(const Vec3d& a, const Vec3d& b) {
-  return std::acos(std::min(1.0, std::abs(a.dot(b)))) * 180 / kPi<double>;
-}
 
 struct WallScene {
   OrganizedCloud cloud;
@@ -50,7 +49,7 @@ TEST(ClusterModels, FindsTheValveAndOnlyTheValve) {
     const ValveDetection& v = r.valves[0];
     // Millimetres at these ranges with thousands of ring points (see refinement_test).
     EXPECT_LT((v.ring.centre - w.valve_centre).norm(), 0.008 * z) << z;
-    EXPECT_LT(angle_deg(v.ring.normal, w.valve_normal), 1.5) << z;
+    EXPECT_LT(axis_angle_deg(v.ring.normal, w.valve_normal), 1.5) << z;
     EXPECT_GT(v.ring.normal.dot(-v.ring.centre), 0);  // toward the sensor
     EXPECT_NEAR(v.ring.radius, 0.12, 0.006) << z;
     EXPECT_NEAR(v.tube_radius, 0.02, 0.006) << z;
@@ -113,7 +112,7 @@ TEST(ClusterModels, FarValveIsFound) {
     // Depth noise is 1.6 cm per point at 2.8 m, about 1000 ring points.
     // Measured over these seeds: centre 3.5-12.1 mm, axis 0.7-2.6 deg.
     EXPECT_LT((r.valves[0].ring.centre - w.valve_centre).norm(), 0.02) << seed;
-    EXPECT_LT(angle_deg(r.valves[0].ring.normal, w.valve_normal), 4.0) << seed;
+    EXPECT_LT(axis_angle_deg(r.valves[0].ring.normal, w.valve_normal), 4.0) << seed;
     EXPECT_NEAR(r.valves[0].ring.radius, 0.12, 0.012) << seed;
   }
 }

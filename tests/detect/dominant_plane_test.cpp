@@ -3,15 +3,16 @@
 #include <gtest/gtest.h>
 
 #include "detect/table_scenes.hpp"
+#include "support/test_helpers.hpp"
 
 namespace cpatch {
 namespace {
 
+using testing::axis_angle_deg;
+
 using testing::NoiseModel;
 using testing::Scene;
 using testing::Table;
-
-double angle_deg(const Vec3d& a, const Vec3d& b) { return std::acos(std::min(1.0, std::abs(a.dot(b)))) * 180 / kPi<double>; }
 
 TEST(DominantPlane, FindsTheTableUnderClutterNoiseAndOutliers) {
   Scene s;
@@ -23,7 +24,7 @@ TEST(DominantPlane, FindsTheTableUnderClutterNoiseAndOutliers) {
   ASSERT_TRUE(r.ok()) << r.message;
   // With ~1e5 inliers of 2-3 mm noise the least-squares plane is good to
   // well under a tenth of a degree and a millimetre.
-  EXPECT_LT(angle_deg(r.plane.normal, t.normal), 0.2);
+  EXPECT_LT(axis_angle_deg(r.plane.normal, t.normal), 0.2);
   EXPECT_NEAR(r.plane.signed_distance(t.origin), 0.0, 0.001);
   EXPECT_GT(r.plane.normal.dot(-t.origin), 0);  // faces the sensor
   EXPECT_GT(r.inliers, r.valid_points / 2);
@@ -40,12 +41,12 @@ TEST(DominantPlane, IsDeterministicAndHonoursTheMask) {
   ASSERT_TRUE(a.ok());
   EXPECT_EQ(a.plane.normal, b.plane.normal);
   EXPECT_EQ(a.inliers, b.inliers);
-  EXPECT_LT(angle_deg(a.plane.normal, Vec3d(0.2, 0, -1).normalized()), 0.2);  // the wall is larger
+  EXPECT_LT(axis_angle_deg(a.plane.normal, Vec3d(0.2, 0, -1).normalized()), 0.2);  // the wall is larger
   std::vector<std::uint8_t> mask(cloud.size());
   for (std::size_t i = 0; i < mask.size(); ++i) mask[i] = cloud.labels[i] == 2;
   const DominantPlaneResult m = find_dominant_plane(view, {}, mask);
   ASSERT_TRUE(m.ok()) << m.message;
-  EXPECT_LT(angle_deg(m.plane.normal, Vec3d(0, -1, -0.3).normalized()), 0.3);
+  EXPECT_LT(axis_angle_deg(m.plane.normal, Vec3d(0, -1, -0.3).normalized()), 0.3);
 }
 
 TEST(DominantPlane, BadInput) {

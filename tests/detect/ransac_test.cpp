@@ -5,13 +5,12 @@
 #include <gtest/gtest.h>
 
 #include "cpatch/detect/model_refinement.hpp"
+#include "support/test_helpers.hpp"
 
 namespace cpatch {
 namespace {
 
-double angle_deg(const Vec3d& a, const Vec3d& b) {
-  return std::acos(std::min(1.0, std::abs(a.dot(b)) / (a.norm() * b.norm()))) * 180 / kPi<double>;
-}
+using testing::axis_angle_deg;
 
 /// Points on a circle (centre, normal, radius) over `arc` radians, with
 /// Gaussian noise of `sigma` along the viewing ray (a range sensor's) and
@@ -46,7 +45,7 @@ TEST(MinimalSamples, CircleThroughThreePointsAnySize) {
     // Relative precision: the test is scale-invariant.
     EXPECT_NEAR((c.centre - truth.centre).norm() / R, 0.0, 1e-9);
     EXPECT_NEAR(c.radius / R, 1.0, 1e-9);
-    EXPECT_LT(angle_deg(c.normal, truth.normal), 1e-6);
+    EXPECT_LT(axis_angle_deg(c.normal, truth.normal), 1e-6);
     // A 10 degree arc is too short to condition a circle; collinear points never do.
     EXPECT_FALSE(circle_through(at(0.0), at(0.09), at(0.17), &c));
     EXPECT_FALSE(circle_through(at(0.0), at(0.0), at(1.0), &c));
@@ -73,7 +72,7 @@ TEST(MinimalSamples, PlaneSphereCylinder) {
   // Cylinder of radius 0.05 along x through (0, 0, 1).
   Cylinder3d cy;
   ASSERT_TRUE(cylinder_through(Vec3d(0.1, 0, 0.95), -Vec3d::UnitZ(), Vec3d(-0.2, 0.05, 1.0), Vec3d::UnitY(), &cy));
-  EXPECT_LT(angle_deg(cy.axis, Vec3d::UnitX()), 1e-6);
+  EXPECT_LT(axis_angle_deg(cy.axis, Vec3d::UnitX()), 1e-6);
   EXPECT_NEAR(cy.radius, 0.05, 1e-9);
   EXPECT_NEAR(cy.axis_distance(Vec3d(3, 0, 1)), 0.0, 1e-9);
   EXPECT_FALSE(cylinder_through(Vec3d(0, 0, 1), Vec3d::UnitZ(), Vec3d(1, 0, 1), Vec3d::UnitZ(), &cy));
@@ -114,7 +113,7 @@ TEST(Ransac, CirclesSmallAndLargeNearAndFar) {
         EXPECT_NEAR(c.radius, R, arc_factor * (0.2 * sigma + 0.002 * R) + 2e-4) << "R " << R << " z " << z << " arc " << arc;
         // The tilt of the plane is seen in depth only: sigma against the radius.
         if (sigma < 0.2 * R) {
-          EXPECT_LT(angle_deg(c.normal, truth.normal), arc_factor * (1.0 + 200.0 * sigma / R))
+          EXPECT_LT(axis_angle_deg(c.normal, truth.normal), arc_factor * (1.0 + 200.0 * sigma / R))
               << "R " << R << " z " << z << " arc " << arc;
         }
       }
@@ -158,7 +157,7 @@ TEST(Ransac, PlaneSphereCylinderModels) {
   const auto rc = ransac(cm, o);
   ASSERT_TRUE(rc.ok());
   const Cylinder3d cr = refine_cylinder(cyl, rc.shape);
-  EXPECT_LT(angle_deg(cr.axis, ct.axis), 0.5);
+  EXPECT_LT(axis_angle_deg(cr.axis, ct.axis), 0.5);
   EXPECT_NEAR(cr.radius, 0.04, 0.001);
   EXPECT_LT(cr.axis_distance(ct.point), 0.001);
 

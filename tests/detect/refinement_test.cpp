@@ -4,16 +4,15 @@
 
 #include "cloud/synthetic_scene.hpp"
 #include "cpatch/detect/cluster_models.hpp"
+#include "support/test_helpers.hpp"
 
 namespace cpatch {
 namespace {
 
+using testing::axis_angle_deg;
+
 using testing::NoiseModel;
 using testing::Scene;
-
-double angle_deg(const Vec3d& a, const Vec3d& b) {
-  return std::acos(std::min(1.0, std::abs(a.dot(b)))) * 180 / kPi<double>;
-}
 
 std::vector<Vec3f> torus_points(const Circle3d& truth, double tube, double sigma, std::uint64_t seed) {
   Scene s;
@@ -70,7 +69,7 @@ TEST(RefineTorus, RemovesTheTubeOffsetOfTheVisibleFront) {
   EXPECT_LT((ring.circle.centre - truth.centre).norm(), 1e-4);
   EXPECT_NEAR(ring.circle.radius, truth.radius, 1e-4);
   EXPECT_NEAR(ring.tube_radius, tube, 1e-4);
-  EXPECT_LT(angle_deg(ring.circle.normal, truth.normal), 0.01);
+  EXPECT_LT(axis_angle_deg(ring.circle.normal, truth.normal), 0.01);
   EXPECT_TRUE(ring.report.converged);
   EXPECT_LT(ring.report.rms, 1e-4);
 }
@@ -91,7 +90,7 @@ TEST(RefineTorus, NoisyRingsNearAndFar) {
     const RingFit ring = refine_torus_fixed_tube(pts, start, a);
     // Thousands of points: the centre is good to a few millimetres even at 2.5 m (sigma 12 mm).
     EXPECT_LT((ring.circle.centre - truth.centre).norm(), 0.008) << z;
-    EXPECT_LT(angle_deg(ring.circle.normal, truth.normal), 1.5) << z;
+    EXPECT_LT(axis_angle_deg(ring.circle.normal, truth.normal), 1.5) << z;
     EXPECT_NEAR(ring.circle.radius, truth.radius, 0.004) << z;
   }
 }

@@ -7,14 +7,12 @@
 
 #include "cpatch/fit/patch_fitter.hpp"
 #include "support/synthetic_patch.hpp"
+#include "support/test_helpers.hpp"
 
 namespace cpatch {
 namespace {
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
+using testing::median;
 
 struct Errors {
   double kx = 0;         ///< median relative error of kx

@@ -17,21 +17,19 @@
 
 #include "cpatch/fit/patch_fitter.hpp"
 #include "support/synthetic_patch.hpp"
+#include "support/test_helpers.hpp"
 
 namespace cpatch {
 namespace {
 
-double median(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
-}
+using testing::median;
+using testing::angle_between;
+
 double mean(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
   return s / v.size();
 }
-double angle(const Vec3d& a, const Vec3d& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
-
 struct NoisyCase {
   const char* name;
   Surface<double> surface;
@@ -88,7 +86,7 @@ TEST_P(NoisyRecovery, ErrorsMatchTheReportedCovariance) {
     // meets it, in units of the reported tilt deviation.
     const Vec3d a = truth.to_local(p.center());
     const double tilt_var = 0.5 * (r.covariance(kCovRotX, kCovRotX) + r.covariance(kCovRotY, kCovRotY));
-    zn.push_back(angle(p.normal(), truth.normal_at(a.x(), a.y())) / std::sqrt(tilt_var));
+    zn.push_back(angle_between(p.normal(), truth.normal_at(a.x(), a.y())) / std::sqrt(tilt_var));
     const double factor = expected_size_factor(c.surface.type(), c.bound.type());
     size_err.push_back(std::abs(p.bound().equivalent_radius() / (factor * c.bound.equivalent_radius()) - 1));
   }

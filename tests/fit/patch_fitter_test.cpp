@@ -5,9 +5,12 @@
 #include <gtest/gtest.h>
 
 #include "support/synthetic_patch.hpp"
+#include "support/test_helpers.hpp"
 
 namespace cpatch {
 namespace {
+
+using testing::angle_between;
 
 using testing::grid_samples;
 using testing::reference_patch;
@@ -17,8 +20,6 @@ Patchd posed(const Surface<double>& s, const Bound<double>& b) {
   const Mat3d R = so3_exp(Vec3d(0.2, 0.4, -0.7)) * Mat3d(Vec3d(-1, 1, -1).asDiagonal());
   return Patchd(s, b, RigidTransformd{R, Vec3d(-0.1, 0.08, 1.2)});
 }
-
-double angle(const Vec3d& a, const Vec3d& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
 
 FitResult<double> fit(const std::vector<Vec3d>& pts, const FitOptions& o = {}) {
   FitWorkspace<double> ws;
@@ -49,7 +50,7 @@ TEST_P(ExactRecovery, RecoversPatchFromItsOwnSamples) {
   const double kscale = std::max(1.0, truth.surface().max_abs_curvature());
   EXPECT_NEAR(r.patch.surface().kx(), truth.surface().kx(), 1e-9 * kscale);
   EXPECT_NEAR(r.patch.surface().ky(), truth.surface().ky(), 1e-9 * kscale);
-  EXPECT_LT(angle(r.patch.normal(), truth.normal()), 1e-9);
+  EXPECT_LT(angle_between(r.patch.normal(), truth.normal()), 1e-9);
   // The apex: exact for curved patches; planes and cylinders slide along
   // their invariant directions to the points' mean, which the grid puts at the apex.
   EXPECT_LT((r.patch.center() - truth.center()).norm(), 1e-9);
@@ -84,7 +85,7 @@ TEST(FitPatch, FreeCentreRecoversFromRandomSamples) {
   ASSERT_TRUE(r.ok()) << r.message;
   EXPECT_NEAR(r.patch.surface().kx(), 8.0, 1e-8);
   EXPECT_NEAR(r.patch.surface().ky(), 20.0, 1e-8);
-  EXPECT_LT(angle(r.patch.normal(), truth.normal()), 1e-9);
+  EXPECT_LT(angle_between(r.patch.normal(), truth.normal()), 1e-9);
   EXPECT_LT((r.patch.center() - truth.center()).norm(), 1e-10);
 }
 
@@ -98,7 +99,7 @@ TEST(FitPatch, NormalLineFitDescribesTheSurfaceAtItsApex) {
   ASSERT_TRUE(r.ok()) << r.message;
   const Vec3d apex_local = truth.to_local(r.patch.center());
   EXPECT_LT(std::abs(truth.surface().implicit(apex_local)), 1e-5);
-  EXPECT_LT(angle(r.patch.normal(), truth.normal_at(apex_local.x(), apex_local.y())), 5e-3);
+  EXPECT_LT(angle_between(r.patch.normal(), truth.normal_at(apex_local.x(), apex_local.y())), 5e-3);
 }
 
 TEST(FitPatch, NormalPointsTowardTheViewpoint) {
@@ -130,7 +131,7 @@ TEST(FitPatch, FloatAgreesWithDouble) {
   // that moves curvatures by ~1e-3 relative.
   EXPECT_NEAR(rf.patch.surface().ky(), rd.patch.surface().ky(), 0.05);
   EXPECT_NEAR(rf.patch.surface().kx(), rd.patch.surface().kx(), 0.05);
-  EXPECT_LT(angle(rf.patch.normal().cast<double>(), rd.patch.normal()), 1e-4);
+  EXPECT_LT(angle_between(rf.patch.normal().cast<double>(), rd.patch.normal()), 1e-4);
 }
 
 TEST(FitPatch, IsDeterministic) {
@@ -278,7 +279,7 @@ TEST(FitPatchGeometric, RecoversExactPatchesToo) {
     const auto r = fit(grid_samples(truth, 6), o);
     ASSERT_TRUE(r.ok()) << r.message;
     EXPECT_NEAR(r.patch.surface().ky(), truth.surface().ky(), 1e-8);
-    EXPECT_LT(angle(r.patch.normal(), truth.normal()), 1e-9);
+    EXPECT_LT(angle_between(r.patch.normal(), truth.normal()), 1e-9);
     EXPECT_LT(r.final_cost, 1e-16);
   }
 }
@@ -299,7 +300,7 @@ TEST(FitPatchGeometric, AgreesWithAlgebraicOnNoisyData) {
   ASSERT_TRUE(a.ok() && g.ok()) << g.message;
   const double sigma_ky = std::sqrt(a.covariance(kCovKy, kCovKy));
   EXPECT_LT(std::abs(a.patch.surface().ky() - g.patch.surface().ky()), sigma_ky);
-  EXPECT_LT(angle(a.patch.normal(), g.patch.normal()), std::sqrt(a.covariance(kCovRotX, kCovRotX)));
+  EXPECT_LT(angle_between(a.patch.normal(), g.patch.normal()), std::sqrt(a.covariance(kCovRotX, kCovRotX)));
 }
 
 }  // namespace

@@ -1,4 +1,3 @@
 # Properties of the fit over many random inputs: rigid-motion and permutation
 # invariance, determinism (runs, workspaces, thread counts), float vs double.
 cpatch_add_gtest(properties_test SOURCES fit_properties_test.cpp LABELS properties)
-target_include_directories(properties_test PRIVATE "${PROJECT_SOURCE_DIR}/tests")

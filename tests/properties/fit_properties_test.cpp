@@ -16,9 +16,12 @@
 #include "cpatch/fit/patch_fitter.hpp"
 #include "cpatch/refine/batch_localization.hpp"
 #include "support/synthetic_patch.hpp"
+#include "support/test_helpers.hpp"
 
 namespace cpatch {
 namespace {
+
+using testing::angle_between;
 
 constexpr int kCases = 40;  // random patches per property
 
@@ -46,8 +49,6 @@ RigidTransformd random_motion(std::mt19937_64& rng) {
 }
 
 /// Angle between two unit vectors [rad].
-double angle(const Vec3d& a, const Vec3d& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }
-
 /// Two fits of the same points in different frames (or orders) describe the
 /// same patch. Tolerances: the two solves see the same chi-square surface but
 /// sum in a different order and stop at a relative cost decrease of 1e-6,
@@ -65,7 +66,7 @@ void expect_same_patch(const FitResult<double>& a, const FitResult<double>& b) {
   if (p.surface().type() != q.surface().type()) return;
   EXPECT_NEAR(p.surface().kx(), q.surface().kx(), 1e-3 + 1e-3 * std::abs(p.surface().kx()));
   EXPECT_NEAR(p.surface().ky(), q.surface().ky(), 1e-3 + 1e-3 * std::abs(p.surface().ky()));
-  EXPECT_LT(angle(p.normal(), q.normal()), 1e-5);
+  EXPECT_LT(angle_between(p.normal(), q.normal()), 1e-5);
   EXPECT_LT((p.center() - q.center()).norm(), 1e-6);
   EXPECT_NEAR(p.bound().params()[0], q.bound().params()[0], 1e-4 * p.bound().params()[0]);
   EXPECT_NEAR(p.bound().params()[1], q.bound().params()[1], 1e-4 * std::abs(p.bound().params()[1]) + 1e-12);
@@ -212,7 +213,7 @@ TEST(FitPrecision, FloatAndDoubleAgree) {
     ++compared;
     EXPECT_NEAR(pf.surface().kx(), d.patch.surface().kx(), 0.2 + 0.02 * std::abs(d.patch.surface().kx()));
     EXPECT_NEAR(pf.surface().ky(), d.patch.surface().ky(), 0.2 + 0.02 * std::abs(d.patch.surface().ky()));
-    EXPECT_LT(angle(pf.normal(), d.patch.normal()), 2e-3);
+    EXPECT_LT(angle_between(pf.normal(), d.patch.normal()), 2e-3);
     EXPECT_LT((pf.center() - d.patch.center()).norm(), 1e-4);
   }
   EXPECT_GE(compared, kCases * 9 / 10);

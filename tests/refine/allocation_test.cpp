@@ -2,37 +2,18 @@
 // thread a repeated call allocates nothing at all; with two, only the
 // thread itself, the same count whatever the number of neighbourhoods.
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "cpatch/refine/batch_localization.hpp"
+#include "support/allocation_counter.hpp"
 #include "support/synthetic_patch.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace cpatch {
 namespace {
 
-template <typename F>
-long allocations_in(F&& f) {
-  const long before = g_allocations.load();
-  f();
-  return g_allocations.load() - before;
-}
+using testing::allocations_in;
 
 struct Input {
   std::vector<Vec3f> points;

@@ -59,7 +59,7 @@ struct PreferNearStage {
   }
 };
 
-const KinematicChain& coman() {
+const KinematicChain& coman_head_tilted_045() {
   static const KinematicChain robot = make_coman_like_upper_body(coman_like_head_sensor_pose(0.45));
   return robot;
 }
@@ -76,7 +76,7 @@ RobotValve robot_valve() {
   RobotValve v;
   const Vec3d centre = coman_like_head_sensor_pose(0.45) * Vec3d(0.50, -0.14, 0.40);
   v.ctx.object = ObjectModel<double>::circle(centre, (-centre).normalized(), 0.12);
-  v.ctx.robot = &coman();
+  v.ctx.robot = &coman_head_tilted_045();
   int seed = 0;
   for (int k = 0; k < 16; ++k) v.set.candidates.push_back(candidate(ring_patch(v.ctx.object, k * kPi<double> / 8), seed++));
   v.set.candidates.push_back(candidate(ring_patch(v.ctx.object, 0.3, -40.0, -60.0), seed++));  // curvature
@@ -205,7 +205,7 @@ TEST(Pipeline, TheGraspIsTheSelectedCandidate) {
   EXPECT_GT(R.col(2).dot(-g.T_sensor_hand.translation), 0.0);
   EXPECT_GT(R.col(1).dot(v.ctx.object.centre - g.T_sensor_hand.translation), 0.0);
   // IK placed the tool there (tolerance: IkOptions::position_tolerance).
-  EXPECT_LT((tool_pose(coman(), g.q_grasp).translation - g.T_sensor_hand.translation).norm(), 1e-4);
+  EXPECT_LT((tool_pose(coman_head_tilted_045(), g.q_grasp).translation - g.T_sensor_hand.translation).norm(), 1e-4);
   // Step 14: the ring patches sit on the R = 0.12 m circle.
   ASSERT_TRUE(g.object.radius.has_value());
   EXPECT_NEAR(*g.object.radius, 0.12, 1e-12);

@@ -2,37 +2,17 @@
 // kinematics, the Jacobian, manipulability and a converged IK solve must
 // make none (fixed-capacity Eigen types, everything on the stack).
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include <gtest/gtest.h>
 
 #include "cpatch/robot/inverse_kinematics.hpp"
 #include "cpatch/robot/manipulability.hpp"
 #include "cpatch/robot/models.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "support/allocation_counter.hpp"
 
 namespace cpatch {
 namespace {
 
-template <typename F>
-long allocations_in(F&& f) {
-  const long before = g_allocations.load();
-  f();
-  return g_allocations.load() - before;
-}
+using testing::allocations_in;
 
 TEST(Allocation, KinematicsAndAConvergedSolveAllocateNothing) {
   const KinematicChain c = make_coman_like_upper_body(coman_like_head_sensor_pose());

@@ -6,12 +6,14 @@
 
 #include <gtest/gtest.h>
 
+#include "robot_test_support.hpp"
+
 namespace cpatch {
 namespace {
 
-const double kInf = std::numeric_limits<double>::infinity();
+using test::at;
 
-RigidTransformd at(double x, double y, double z) { return {Mat3d::Identity(), Vec3d(x, y, z)}; }
+const double kInf = std::numeric_limits<double>::infinity();
 
 std::vector<Joint> two_link(double l1) {
   return {Joint::revolute("j1", at(0, 0, 0), Vec3d::UnitZ(), -2.0, 2.0, "l1"),

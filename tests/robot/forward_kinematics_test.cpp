@@ -8,11 +8,13 @@
 #include <gtest/gtest.h>
 
 #include "robot_test_util.hpp"
+#include "robot_test_support.hpp"
 
 namespace cpatch {
 namespace {
 
-RigidTransformd at(double x, double y, double z) { return {Mat3d::Identity(), Vec3d(x, y, z)}; }
+using test::at;
+
 Mat3d rot(double angle, const Vec3d& axis) { return Eigen::AngleAxisd(angle, axis.normalized()).toRotationMatrix(); }
 
 // Exact to rounding: a few products of O(1) numbers.

@@ -7,11 +7,12 @@
 #include <gtest/gtest.h>
 
 #include "robot_test_util.hpp"
+#include "robot_test_support.hpp"
 
 namespace cpatch {
 namespace {
 
-RigidTransformd at(double x, double y, double z) { return {Mat3d::Identity(), Vec3d(x, y, z)}; }
+using test::at;
 
 /// Independent check of a result: FK of the returned q, the limits, and the
 /// reported errors.

@@ -9,12 +9,13 @@
 
 #include "cpatch/sim/poses.hpp"
 #include "cpatch/sim/renderer.hpp"
+#include "sim_test_support.hpp"
 
 namespace cpatch::sim {
 namespace {
 
-const RigidTransformd kIdentity{};
-const PinholeIntrinsics kK = PinholeIntrinsics::kinect_vga();
+using test::kIdentity;
+using test::kK;
 
 Scene wall_at(double z, const Vec3d& normal = -Vec3d::UnitZ()) {
   Scene s;

@@ -6,11 +6,12 @@
 
 #include "cpatch/sim/renderer.hpp"
 #include "cpatch/sim/valve_scene.hpp"
+#include "sim_test_support.hpp"
 
 namespace cpatch::sim {
 namespace {
 
-const PinholeIntrinsics kK = PinholeIntrinsics::kinect_vga();
+using test::kK;
 
 TEST(GroundTruth, ValveInTheSensorFrame) {
   ValveSceneOptions o;

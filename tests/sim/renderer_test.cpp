@@ -10,19 +10,16 @@
 #include <gtest/gtest.h>
 
 #include "cpatch/sim/poses.hpp"
+#include "sim_test_support.hpp"
 
 namespace cpatch::sim {
 namespace {
 
-// World = sensor frame throughout (T_world_sensor = identity): z forward.
-const RigidTransformd kIdentity{};
-const PinholeIntrinsics kK = PinholeIntrinsics::kinect_vga();
+using test::kIdentity;
+using test::kK;
+using test::noiseless;
 
-RenderOptions clean() {
-  RenderOptions o;
-  o.noise.reset();
-  return o;
-}
+// World = sensor frame throughout (T_world_sensor = identity): z forward.
 
 /// A scene of one part facing the sensor.
 Scene one_part(const Shape& shape, const RigidTransformd& T, ObjectKind kind = ObjectKind::kBox) {
@@ -36,7 +33,7 @@ Vec3d pixel_ray(int u, int v) { return Vec3d((u - kK.cx) / kK.fx, (v - kK.cy) / 
 
 TEST(Renderer, FrontoParallelPlaneAtKnownDistance) {
   const Scene s = one_part(Rectangle{10.0, 10.0}, translation(Vec3d(0, 0, 2.0)));
-  const RenderResult r = render(s, kIdentity, kK, clean());
+  const RenderResult r = render(s, kIdentity, kK, noiseless());
   ASSERT_TRUE(r.ok()) << r.message;
   ASSERT_EQ(r.cloud.width, 640);
   ASSERT_EQ(r.cloud.height, 480);
@@ -59,7 +56,7 @@ TEST(Renderer, TiltedPlaneDepthIsAnalytic) {
   // Plane through (0, 0, 2) with normal n: depth z = (n . p0) / (n . ray).
   const Vec3d n = Vec3d(0.3, -0.4, -1.0).normalized();
   const Scene s = one_part(Rectangle{10.0, 10.0}, pose_z_along(Vec3d(0, 0, 2.0), n));
-  const RenderResult r = render(s, kIdentity, kK, clean());
+  const RenderResult r = render(s, kIdentity, kK, noiseless());
   ASSERT_TRUE(r.ok());
   for (int v = 0; v < 480; v += 11) {
     for (int u = 0; u < 640; u += 13) {
@@ -73,7 +70,7 @@ TEST(Renderer, SphereSilhouetteAndDepthAreAnalytic) {
   const Vec3d c(0.1, -0.05, 3.0);
   const double rad = 0.4;
   const Scene s = one_part(Sphere{rad}, translation(c), ObjectKind::kSphere);
-  const RenderResult r = render(s, kIdentity, kK, clean());
+  const RenderResult r = render(s, kIdentity, kK, noiseless());
   ASSERT_TRUE(r.ok());
   int hits = 0;
   for (int v = 0; v < 480; ++v) {
@@ -97,14 +94,14 @@ TEST(Renderer, SphereSilhouetteAndDepthAreAnalytic) {
 
 TEST(Renderer, BoxFacesAtKnownDepths) {
   const Scene s = one_part(Box{Vec3d(0.3, 0.2, 0.1)}, translation(Vec3d(0, 0, 3.0)));
-  RenderResult r = render(s, kIdentity, kK, clean());
+  RenderResult r = render(s, kIdentity, kK, noiseless());
   ASSERT_TRUE(r.ok());
   EXPECT_NEAR(r.cloud.at(320, 240).z(), 2.9f, 1e-6f);  // the front face
   EXPECT_NEAR(r.cloud.at(370, 270).z(), 2.9f, 1e-6f);
   // Turned 45 deg about the vertical: the nearest edge is at 3 - 0.3 cos45 - 0.1 sin45.
   const Scene turned = one_part(Box{Vec3d(0.3, 0.2, 0.1)},
                                 {rotation_about(Vec3d::UnitY(), 0.25 * kPi<double>), Vec3d(0, 0, 3.0)});
-  r = render(turned, kIdentity, kK, clean());
+  r = render(turned, kIdentity, kK, noiseless());
   ASSERT_TRUE(r.ok());
   const Mat3d R = rotation_about(Vec3d::UnitY(), 0.25 * kPi<double>);
   for (int v = 200; v < 280; v += 3) {
@@ -128,7 +125,7 @@ TEST(Renderer, TorusHitsLieOnTheTorusAndMissesMissIt) {
   const double R = 0.13, r = 0.02;
   const RigidTransformd T = pose_z_along(Vec3d(0.05, 0.02, 1.2), Vec3d(0.2, -0.1, -1.0));
   const Scene s = one_part(Torus{R, r, 2.0 * kPi<double>}, T, ObjectKind::kValve);
-  const RenderResult res = render(s, kIdentity, kK, clean());
+  const RenderResult res = render(s, kIdentity, kK, noiseless());
   ASSERT_TRUE(res.ok());
   int hits = 0;
   for (std::size_t i = 0; i < res.cloud.size(); ++i) {
@@ -159,7 +156,7 @@ TEST(Renderer, NearestSurfaceWinsAndLabelsNameTheObjectHit) {
              {{0, 200, 0}});
   s.add_part(b, 2, Cylinder{0.02, 0.4, true, true}, pose_z_along(Vec3d(0.2, 0.1, 1.9), Vec3d(0, 0, 1)),
              {{0, 0, 200}});
-  const RenderResult r = render(s, kIdentity, kK, clean());
+  const RenderResult r = render(s, kIdentity, kK, noiseless());
   ASSERT_TRUE(r.ok());
   int per_label[4] = {0, 0, 0, 0};
   for (int v = 0; v < 480; v += 2) {
@@ -183,7 +180,7 @@ TEST(Renderer, NearestSurfaceWinsAndLabelsNameTheObjectHit) {
 }
 
 TEST(Renderer, DepthRangeDropsNearAndFarReturns) {
-  RenderOptions o = clean();
+  RenderOptions o = noiseless();
   for (const double z : {0.3, 7.0}) {
     const RenderResult r = render(one_part(Rectangle{10, 10}, translation(Vec3d(0, 0, z))), kIdentity, kK, o);
     ASSERT_TRUE(r.ok());
@@ -197,16 +194,16 @@ TEST(Renderer, DepthRangeDropsNearAndFarReturns) {
 }
 
 TEST(Renderer, EmptySceneAndObjectsBehindTheSensorGiveNoPoints) {
-  const RenderResult empty = render(Scene{}, kIdentity, kK, clean());
+  const RenderResult empty = render(Scene{}, kIdentity, kK, noiseless());
   ASSERT_TRUE(empty.ok());
   EXPECT_EQ(empty.cloud.finite_count(), 0u);
   EXPECT_EQ(empty.states[0], PixelState::kNoHit);
-  const RenderResult behind = render(one_part(Sphere{0.5}, translation(Vec3d(0, 0, -2))), kIdentity, kK, clean());
+  const RenderResult behind = render(one_part(Sphere{0.5}, translation(Vec3d(0, 0, -2))), kIdentity, kK, noiseless());
   ASSERT_TRUE(behind.ok());
   EXPECT_EQ(behind.cloud.finite_count(), 0u);
   // A wall straddling the image plane still renders its visible half.
   const RenderResult side = render(one_part(Rectangle{3, 3}, pose_z_along(Vec3d(0.5, 0, 0), Vec3d(1, 0, 0))),
-                                   kIdentity, kK, clean());
+                                   kIdentity, kK, noiseless());
   ASSERT_TRUE(side.ok());
   EXPECT_GT(side.cloud.finite_count(), 10000u);
 }
@@ -214,16 +211,16 @@ TEST(Renderer, EmptySceneAndObjectsBehindTheSensorGiveNoPoints) {
 TEST(Renderer, SensorPoseMovesTheView) {
   // The same plane seen from a sensor 1 m back along z reads 1 m deeper.
   const Scene s = one_part(Rectangle{10, 10}, translation(Vec3d(0, 0, 2.0)));
-  const RenderResult r = render(s, translation(Vec3d(0, 0, -1.0)), kK, clean());
+  const RenderResult r = render(s, translation(Vec3d(0, 0, -1.0)), kK, noiseless());
   ASSERT_TRUE(r.ok());
   EXPECT_NEAR(r.cloud.at(100, 100).z(), 3.0f, 1e-6f);
-  const RenderResult looked = render(s, look_at(Vec3d(0, 0, 0), Vec3d(0, 0, 2.0), -Vec3d::UnitY()), kK, clean());
+  const RenderResult looked = render(s, look_at(Vec3d(0, 0, 0), Vec3d(0, 0, 2.0), -Vec3d::UnitY()), kK, noiseless());
   EXPECT_NEAR(looked.cloud.at(320, 240).z(), 2.0f, 1e-5f);
 }
 
 TEST(Renderer, ColorsAndLabelsAreOptional) {
   const Scene s = one_part(Sphere{0.3}, translation(Vec3d(0, 0, 2)));
-  RenderOptions o = clean();
+  RenderOptions o = noiseless();
   RenderResult r = render(s, kIdentity, kK, o);
   EXPECT_TRUE(r.cloud.has_colors());
   EXPECT_TRUE(r.cloud.has_labels());
@@ -240,13 +237,13 @@ TEST(Renderer, ColorsAndLabelsAreOptional) {
 
 TEST(Renderer, RejectsBadInputWithAStatusNamingTheProblem) {
   const Scene s = one_part(Sphere{0.3}, translation(Vec3d(0, 0, 2)));
-  RenderOptions o = clean();
+  RenderOptions o = noiseless();
   o.min_depth_m = -1.0;
   RenderResult r = render(s, kIdentity, kK, o);
   EXPECT_EQ(r.status, RenderStatus::kInvalidOptions);
   EXPECT_NE(r.message.find("RenderOptions.min_depth_m"), std::string::npos) << r.message;
   EXPECT_TRUE(r.cloud.empty());
-  o = clean();
+  o = noiseless();
   o.max_depth_m = std::nan("");
   EXPECT_NE(render(s, kIdentity, kK, o).message.find("max_depth_m"), std::string::npos);
   o = RenderOptions{};
@@ -257,27 +254,27 @@ TEST(Renderer, RejectsBadInputWithAStatusNamingTheProblem) {
 
   PinholeIntrinsics bad = kK;
   bad.fx = 0.0;
-  r = render(s, kIdentity, bad, clean());
+  r = render(s, kIdentity, bad, noiseless());
   EXPECT_EQ(r.status, RenderStatus::kInvalidIntrinsics);
   EXPECT_NE(r.message.find("fx"), std::string::npos);
 
   RigidTransformd T = kIdentity;
   T.translation.x() = std::nan("");
-  EXPECT_EQ(render(s, T, kK, clean()).status, RenderStatus::kInvalidSensorPose);
+  EXPECT_EQ(render(s, T, kK, noiseless()).status, RenderStatus::kInvalidSensorPose);
   T = kIdentity;
   T.rotation(0, 0) = 2.0;  // not a rotation
-  EXPECT_EQ(render(s, T, kK, clean()).status, RenderStatus::kInvalidSensorPose);
+  EXPECT_EQ(render(s, T, kK, noiseless()).status, RenderStatus::kInvalidSensorPose);
 
   Scene broken = one_part(Torus{0.1, 0.3, 1.0}, translation(Vec3d(0, 0, 2)));
-  r = render(broken, kIdentity, kK, clean());
+  r = render(broken, kIdentity, kK, noiseless());
   EXPECT_EQ(r.status, RenderStatus::kInvalidScene);
   EXPECT_NE(r.message.find("Torus.tube_radius"), std::string::npos) << r.message;
   broken = one_part(Sphere{0.3}, translation(Vec3d(0, 0, 2)));
   broken.parts[0].T_world_part.rotation *= 1.5;
-  EXPECT_EQ(render(broken, kIdentity, kK, clean()).status, RenderStatus::kInvalidScene);
+  EXPECT_EQ(render(broken, kIdentity, kK, noiseless()).status, RenderStatus::kInvalidScene);
   broken = one_part(Sphere{0.3}, translation(Vec3d(0, 0, 2)));
   broken.parts[0].label = 5;  // outside its object's labels
-  EXPECT_EQ(render(broken, kIdentity, kK, clean()).status, RenderStatus::kInvalidScene);
+  EXPECT_EQ(render(broken, kIdentity, kK, noiseless()).status, RenderStatus::kInvalidScene);
 }
 
 TEST(Renderer, ReusedResultMatchesAFreshRender) {
@@ -312,7 +309,7 @@ TEST(Renderer, SmallIntrinsicsWork) {
   K.height = 1;
   K.cx = 0;
   K.cy = 0;
-  const RenderResult r = render(one_part(Rectangle{1, 1}, translation(Vec3d(0, 0, 1))), kIdentity, K, clean());
+  const RenderResult r = render(one_part(Rectangle{1, 1}, translation(Vec3d(0, 0, 1))), kIdentity, K, noiseless());
   ASSERT_TRUE(r.ok());
   EXPECT_NEAR(r.cloud.at(0, 0).z(), 1.0f, 1e-7f);
 }

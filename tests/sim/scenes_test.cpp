@@ -9,17 +9,13 @@
 #include "cpatch/sim/renderer.hpp"
 #include "cpatch/sim/table_scene.hpp"
 #include "cpatch/sim/valve_scene.hpp"
+#include "sim_test_support.hpp"
 
 namespace cpatch::sim {
 namespace {
 
-const PinholeIntrinsics kK = PinholeIntrinsics::kinect_vga();
-
-RenderOptions clean() {
-  RenderOptions o;
-  o.noise.reset();
-  return o;
-}
+using test::kK;
+using test::noiseless;
 
 double deg(double rad) { return rad * 180.0 / kPi<double>; }
 
@@ -54,7 +50,7 @@ TEST(ValveScene, RenderedRingPointsLieOnTheTorus) {
   ASSERT_TRUE(r.ok()) << r.message;
   const ValveInstance& v = r.scene.valves[0];
   EXPECT_NEAR(deg(std::acos(v.axis_world.dot(Vec3d::UnitY()))), 25.0, 1e-9);
-  const RenderResult img = render(r.scene, r.scene.T_world_sensor_default, kK, clean());
+  const RenderResult img = render(r.scene, r.scene.T_world_sensor_default, kK, noiseless());
   ASSERT_TRUE(img.ok());
   const RigidTransformd T_sensor_valve =
       r.scene.T_world_sensor_default.inverse() * r.scene.objects[v.object].T_world_object;
@@ -173,8 +169,8 @@ TEST(PlantWall, HasTheHardCasesAcrossSeeds) {
     }
     if (kept.size() == bare.parts.size()) continue;
     bare.parts = kept;
-    const RenderResult with = render(r.scene, r.scene.T_world_sensor_default, kK, clean());
-    const RenderResult without = render(bare, r.scene.T_world_sensor_default, kK, clean());
+    const RenderResult with = render(r.scene, r.scene.T_world_sensor_default, kK, noiseless());
+    const RenderResult without = render(bare, r.scene.T_world_sensor_default, kK, noiseless());
     const SceneTruth tw = ground_truth(r.scene, r.scene.T_world_sensor_default, kK, &with);
     const SceneTruth to = ground_truth(bare, r.scene.T_world_sensor_default, kK, &without);
     for (std::size_t k = 0; k < tw.valves.size(); ++k) {
@@ -256,7 +252,7 @@ TEST(TableScene, MugsShowTheirInsideAndTheTablePlaneIsLabelled) {
   o.can_count = o.box_count = o.bowl_count = 0;
   o.sensor_elevation_deg = 60;
   const SceneResult r = make_table_scene(o);
-  const RenderResult img = render(r.scene, r.scene.T_world_sensor_default, kK, clean());
+  const RenderResult img = render(r.scene, r.scene.T_world_sensor_default, kK, noiseless());
   ASSERT_TRUE(img.ok());
   std::size_t table = 0, on_plane = 0;
   for (std::size_t i = 0; i < img.cloud.size(); ++i) {

@@ -6,21 +6,17 @@
 #include "cpatch/core/patch.hpp"
 #include "cpatch/core/surface.hpp"
 #include "cpatch/viz/draw.hpp"
+#include "viz_test_support.hpp"
 
 namespace cpatch::viz {
 namespace {
 
-const Rgb8 kBlack{0, 0, 0};
-const Rgb8 kRed{255, 0, 0};
+using test::kBlack;
+using test::kRed;
+using test::count_not;
 
 /// 200x200, f = 500 px, principal point at the centre pixel (100, 100).
 PinholeIntrinsics camera() { return {500.0, 500.0, 100.0, 100.0, 200, 200}; }
-
-int count_not(const Image& im, Rgb8 background) {
-  int n = 0;
-  for (const Rgb8& p : im.pixels()) n += p != background ? 1 : 0;
-  return n;
-}
 
 /// A plane patch at depth z facing the camera (normal -z), with the given bound.
 Patchd facing_patch(double z, const Bound<double>& bound) {

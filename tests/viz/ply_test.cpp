@@ -11,13 +11,12 @@
 #include "cpatch/core/bound.hpp"
 #include "cpatch/core/surface.hpp"
 #include "cpatch/viz/ply.hpp"
+#include "viz_test_support.hpp"
 
 namespace cpatch::viz {
 namespace {
 
-std::string temp_path(const std::string& name) {
-  return ::testing::TempDir() + "cpatch_viz_" + std::to_string(::getpid()) + "_" + name;
-}
+using test::temp_path;
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

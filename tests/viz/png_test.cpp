@@ -7,13 +7,12 @@
 #include <unistd.h>
 
 #include "cpatch/viz/png.hpp"
+#include "viz_test_support.hpp"
 
 namespace cpatch::viz {
 namespace {
 
-std::string temp_path(const std::string& name) {
-  return ::testing::TempDir() + "cpatch_viz_" + std::to_string(::getpid()) + "_" + name;
-}
+using test::temp_path;
 
 /// Reads an 8-bit RGB PNG with libpng's simplified API (independent of write_png's code path).
 bool read_with_libpng(const std::string& path, int* w, int* h, std::vector<unsigned char>* rgb) {

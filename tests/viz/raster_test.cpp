@@ -5,18 +5,14 @@
 
 #include "cpatch/viz/raster.hpp"
 #include "cpatch/viz/text.hpp"
+#include "viz_test_support.hpp"
 
 namespace cpatch::viz {
 namespace {
 
-const Rgb8 kBlack{0, 0, 0};
-const Rgb8 kRed{255, 0, 0};
-
-int count_not(const Image& im, Rgb8 background) {
-  int n = 0;
-  for (const Rgb8& p : im.pixels()) n += p != background ? 1 : 0;
-  return n;
-}
+using test::kBlack;
+using test::kRed;
+using test::count_not;
 
 TEST(DrawLine, HorizontalLineCoversItsRowOnly) {
   Image im(40, 20, kBlack);
