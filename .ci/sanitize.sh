@@ -11,9 +11,8 @@
 #    faster than -g.
 # 2. clang++ with libFuzzer (when clang++ can link -fsanitize=fuzzer): the
 #    same fuzz targets, coverage-guided, for a bounded time each
-#    (CPATCH_FUZZ_SECONDS, default 20). CPATCH_SANITIZE_LIBFUZZER=0 skips it
-#    (.ci/run does: the Release test command already runs the short fuzz
-#    label).
+#    (CPATCH_FUZZ_SECONDS, default 20; .ci/run gives 10).
+#    CPATCH_SANITIZE_LIBFUZZER=0 skips it.
 #
 # Both builds are unity builds (CMAKE_UNITY_BUILD): a target's sources are
 # compiled as one translation unit, so the heavy headers (Eigen, the fitter,
