@@ -4,6 +4,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake pkg-config
+  ninja-build  # .ci/sanitize.sh builds with Ninja
   libeigen3-dev libpcl-dev libceres-dev liburdfdom-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libpng-dev

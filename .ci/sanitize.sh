@@ -44,9 +44,14 @@ timed() {  # timed <what> <command...>: runs it, then prints its wall time
 }
 
 configure() {  # configure <dir> <args...>: quiet unless it fails
-  local dir="$1"
+  local dir="$1" generator=()
   shift
-  cmake -S . -B "$dir" "$@" > "$dir.configure.log" 2>&1 || { cat "$dir.configure.log"; exit 1; }
+  # Ninja schedules the whole build at once: with a few large unity
+  # translation units, make -j2 leaves a core idle for long stretches
+  # (27 min against 16 for the same build). A tree configured before keeps
+  # its generator.
+  if [ ! -f "$dir/CMakeCache.txt" ] && command -v ninja > /dev/null; then generator=(-G Ninja); fi
+  cmake -S . -B "$dir" "${generator[@]}" "$@" > "$dir.configure.log" 2>&1 || { cat "$dir.configure.log"; exit 1; }
   rm -f "$dir.configure.log"
 }
 
