@@ -120,10 +120,9 @@ class OrganizedView {
 
   /// True when point i has three finite coordinates. (The sum of three
   /// floats is finite exactly when each is, short of overflow at 1e38 m.)
-  bool is_valid(std::size_t i) const {
-    const float* p = data_ + i * stride_;
-    return std::isfinite(p[0] + p[1] + p[2]);
-  }
+  bool is_valid(std::size_t i) const { return is_valid_xyz(data_ + i * stride_); }
+  /// The same test on a raw point (for loops that walk raw() themselves).
+  static bool is_valid_xyz(const float* p) { return std::isfinite(p[0] + p[1] + p[2]); }
 
   /// Number of valid points (a full pass over the grid).
   std::size_t valid_count() const {

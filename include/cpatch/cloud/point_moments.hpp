@@ -16,20 +16,34 @@ namespace cpatch {
 struct PointMoments {
   double count = 0;
   Vec3d sum = Vec3d::Zero();
-  Mat3d outer = Mat3d::Zero();  ///< sum of p p^T
+  /// The six distinct entries of sum of p p^T (xx, xy, xz, yy, yz, zz):
+  /// the matrix is symmetric, so accumulating the other three would only
+  /// repeat the same products.
+  double xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
 
   template <typename S>
   void add(const Vec3<S>& p) {
-    const Vec3d q = p.template cast<double>();
+    const double x = double(p.x()), y = double(p.y()), z = double(p.z());
     count += 1;
-    sum += q;
-    outer += q * q.transpose();
+    sum += Vec3d(x, y, z);
+    xx += x * x;
+    xy += x * y;
+    xz += x * z;
+    yy += y * y;
+    yz += y * z;
+    zz += z * z;
   }
   Vec3d centroid() const { return sum / count; }
+  /// Sum of p p^T.
+  Mat3d outer() const {
+    Mat3d m;
+    m << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    return m;
+  }
   /// Scatter about the centroid divided by the count (requires count > 0).
   Mat3d covariance() const {
     const Vec3d c = centroid();
-    return outer / count - c * c.transpose();
+    return outer() / count - c * c.transpose();
   }
 };
 

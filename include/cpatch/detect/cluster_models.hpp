@@ -40,6 +40,8 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
+#include <limits>
 #include <string>
 #include <variant>
 #include <vector>
@@ -251,12 +253,12 @@ struct RingCandidate {
 /// Buffers reused across frames.
 struct ClusterModelsWorkspace {
   std::vector<RingCandidate>* candidates = nullptr;  ///< when set, every ring hypothesis tested is appended
-  std::vector<std::uint8_t> mask, plane_search, removed, claimed, flags;
+  std::vector<std::uint8_t> mask, removed, claimed, flags;
   std::size_t width = 0;
   std::vector<Vec3f> points, subset, normals, fit, expanded;
   std::vector<std::uint32_t> grid, inliers, expanded_grid;
-  std::vector<std::uint8_t> keep_valid;                 ///< plane removal: valid pixels
-  std::vector<std::uint16_t> front_rows, valid_rows;    ///< plane removal: row prefix sums
+  std::vector<Vec3f> plane_samples, plane_score;        ///< plane removal: grid samples, RANSAC score subset
+  std::vector<std::uint8_t> plane_claim;                ///< plane removal: the plane whose band holds each pixel
   std::vector<Vec3f> box_lo, box_hi;  ///< per cluster bounding boxes
   double point_scale = 1.0;           ///< cluster points per point of ws->points (a subset of a large cluster)
   double focal_px = 525.0;            ///< of the current frame
@@ -266,50 +268,103 @@ struct ClusterModelsWorkspace {
 
 namespace detail {
 
-/// Counts of `flag` over the (2 half + 1)^2 window around every pixel
-/// are read from per-row prefix sums: `rows` gets (width + 1) x height.
-inline void row_prefix_sums(const std::vector<std::uint8_t>& flag, int width, int height, std::vector<std::uint16_t>* rows) {
-  rows->assign(std::size_t(width + 1) * std::size_t(height), 0);
-  for (int v = 0; v < height; ++v) {
-    std::uint16_t* r = rows->data() + std::size_t(v) * std::size_t(width + 1);
-    const std::uint8_t* f = flag.data() + std::size_t(v) * std::size_t(width);
-    for (int u = 0; u < width; ++u) r[u + 1] = std::uint16_t(r[u] + f[u]);
+/// Up to L planes as SIMD lanes (lane k: plane k). Unused lanes are NaN
+/// planes, whose comparisons are all false.
+template <int L>
+struct PlaneLanes {
+  using Lanes = Eigen::Array<float, L, 1>;
+  Lanes nx = Lanes::Zero(), ny = Lanes::Zero(), nz = Lanes::Zero();
+  Lanes d = Lanes::Constant(std::numeric_limits<float>::quiet_NaN());
+  void set(int k, const Vec3f& n, float offset) {
+    nx[k] = n.x();
+    ny[k] = n.y();
+    nz[k] = n.z();
+    d[k] = offset;
   }
+  template <int M>
+  PlaneLanes<M> first() const {
+    PlaneLanes<M> out;
+    out.nx = nx.template head<M>();
+    out.ny = ny.template head<M>();
+    out.nz = nz.template head<M>();
+    out.d = d.template head<M>();
+    return out;
+  }
+  /// The signed distances of p to every plane, in the operation order of
+  /// Vec3f::dot (so they equal n.dot(p) + d bit for bit).
+  Lanes distances(float x, float y, float z) const { return ((nx * x + ny * y) + nz * z) + d; }
+};
+
+/// In a claim byte: the pixel lies plane_keep_sigmas depth sigmas in front
+/// of its plane. The low bits are 1 + the claiming plane (0: none).
+constexpr std::uint8_t kClaimInFront = 0x80;
+
+/// Whether the `len` (1-8) claim bytes at `c` all belong to plane id
+/// `mine`; if so, adds their in-front flags to `front`. One 8-byte load
+/// instead of a loop (the bytes past `len` are read, not used).
+inline bool same_claim_run(const std::uint8_t* c, int len, std::uint8_t mine, int* front) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  std::uint64_t word;
+  std::memcpy(&word, c, sizeof word);
+  const std::uint64_t used = len >= 8 ? ~std::uint64_t(0) : (std::uint64_t(1) << (8 * len)) - 1;
+  constexpr std::uint64_t kOnes = 0x0101010101010101ull;
+  if (((word & (kOnes * 0x7f)) ^ (kOnes * mine)) & used) return false;
+  // The flags as 0/1 bytes, summed into the top byte by the multiply (at most 8: no carries).
+  *front += int(((((word & (kOnes * 0x80)) >> 7) & used) * kOnes) >> 56);
+  return true;
+#else
+  for (int x = 0; x < len; ++x) {
+    if ((c[x] & std::uint8_t(~kClaimInFront)) != mine) return false;
+  }
+  for (int x = 0; x < len; ++x) *front += c[x] >> 7;
+  return true;
+#endif
 }
 
-inline int window_count(const std::vector<std::uint16_t>& rows, int width, int height, int u, int v, int half) {
-  const int u0 = std::max(0, u - half), u1 = std::min(width - 1, u + half);
-  int n = 0;
-  for (int y = std::max(0, v - half); y <= std::min(height - 1, v + half); ++y) {
-    const std::uint16_t* r = rows.data() + std::size_t(y) * std::size_t(width + 1);
-    n += int(r[u1 + 1]) - int(r[u0]);
+/// remove_planes' full-resolution pass: for every pixel, the first of
+/// `count` planes whose band holds it claims it (among the `usable` ones),
+/// and each plane counts its claims (`inliers`) and the points clearly
+/// behind it (`behind`, every point). Everything lives in locals: stores to
+/// byte arrays may alias any object, so members would be reloaded per pixel.
+template <int L>
+void claim_pixels(const OrganizedView& view, const DominantPlaneOptions& po, float keep, const PlaneLanes<L>& planes,
+                  int count, const std::uint8_t* usable, std::uint8_t* claim, std::size_t* inliers,
+                  std::size_t* behind) {
+  using Lanes = typename PlaneLanes<L>::Lanes;
+  using Counts = Eigen::Array<std::int32_t, L, 1>;
+  const std::size_t n = view.size(), stride = view.stride();
+  const float* p = view.raw(0);
+  const float t0 = po.distance_threshold, t2 = po.distance_per_metre2;
+  const PlaneLanes<L> pl = planes;
+  Counts back = Counts::Zero();
+  std::size_t in[L] = {};
+  for (std::size_t i = 0; i < n; ++i, p += stride) {
+    const float z = p[2];
+    const float band = t0 + t2 * z * z;  // DominantPlaneOptions::band
+    const Lanes e = pl.distances(p[0], p[1], z);
+    back += (e < -2.0f * band).template cast<std::int32_t>();  // false for NaN
+    std::uint8_t c = 0;
+    if (usable[i]) {
+      for (int k = 0; k < count; ++k) {  // the first band that holds it
+        if (!(std::abs(e[k]) <= band)) continue;
+        ++in[k];
+        c = std::uint8_t(k + 1) | (e[k] > keep * z * z ? kClaimInFront : 0);
+        break;
+      }
+    }
+    claim[i] = c;
   }
-  return n;
-}
-
-/// ws->flags: valid pixels more than plane_keep_sigmas depth sigmas in
-/// front of the plane (n, d); ws->front_rows / valid_rows: their row
-/// prefix sums and those of the valid pixels.
-inline void mark_in_front(const OrganizedView& view, const ClusterModelOptions& o, const Vec3f& n, float d,
-                          ClusterModelsWorkspace* ws) {
-  const float ks = float(o.plane_keep_sigmas * o.refinement.axial_sigma_per_m2);
-  ws->flags.assign(view.size(), 0);
-  ws->keep_valid.assign(view.size(), 0);
-  for (std::size_t i = 0; i < view.size(); ++i) {
-    if (!view.is_valid(i)) continue;
-    const Vec3f p = view.point(i);
-    ws->keep_valid[i] = 1;
-    ws->flags[i] = n.dot(p) + d > ks * p.z() * p.z() ? 1 : 0;
+  for (int k = 0; k < L; ++k) {
+    inliers[k] = in[k];
+    behind[k] = std::size_t(back[k]);
   }
-  row_prefix_sums(ws->flags, view.width(), view.height(), &ws->front_rows);
-  row_prefix_sums(ws->keep_valid, view.width(), view.height(), &ws->valid_rows);
 }
 
 /// Step 1: removes up to max_planes dominant planes from `mask`. Only
 /// background planes go: a plane with more than a tenth of its inlier count
 /// of points clearly behind it (the front plane of a large ring seen close
 /// up, with the wall behind) is kept for the clusters and only excluded from
-/// the further plane search (`search`).
+/// the further plane search.
 ///
 /// Far away the plane's band (3 depth sigmas) is as deep as a valve's
 /// stand-off from its wall (10 cm at 2.8 m): the back of the ring lies in
@@ -317,40 +372,106 @@ inline void mark_in_front(const OrganizedView& view, const ClusterModelOptions& 
 /// pixels of its window lie more than plane_keep_sigmas depth sigmas in
 /// front: the wall's own noise does that for about 7 % of its pixels,
 /// independently, the back of a ring for most of them together.
+///
+/// The result is that of a sequential search (find_dominant_plane on the
+/// pixels no earlier plane's band holds, stopping at the first plane with
+/// too few inliers), computed with one full-resolution pass instead of
+/// several per plane: each plane's RANSAC and refinement see only the
+/// sample grid, so the candidate planes are found on the samples first,
+/// and the full-resolution counts that accept them (inliers, points behind)
+/// come from a single pass in which the first candidate whose band holds a
+/// pixel claims it.
 inline void remove_planes(const OrganizedView& view, const ClusterModelOptions& o, std::size_t valid,
-                          std::vector<std::uint8_t>* mask, std::vector<std::uint8_t>* search, std::vector<Plane3d>* planes,
-                          ClusterModelsWorkspace* ws) {
-  *search = *mask;
+                          std::vector<std::uint8_t>* mask, std::vector<Plane3d>* planes, ClusterModelsWorkspace* ws) {
+  constexpr int kMaxPlanes = 8;  // ClusterModelOptions::validate bounds max_planes
+  Vec3f normal[kMaxPlanes];
+  float offset[kMaxPlanes];
+  Plane3d found[kMaxPlanes];
+  int candidates = 0;
+  grid_samples(view, o.plane.sample_step, *mask, &ws->plane_samples);
+  std::vector<Vec3f>& samples = ws->plane_samples;
+  for (; candidates < o.max_planes; ++candidates) {
+    int iterations = 0;
+    Plane3d plane;
+    if (plane_of_samples(samples, o.plane, &ws->plane_score, &plane, &iterations) != PlaneStatus::kOk) break;
+    const Vec3f n = plane.normal.cast<float>();
+    const float d = float(plane.offset);
+    found[candidates] = plane;
+    normal[candidates] = n;
+    offset[candidates] = d;
+    // The next search sees the samples outside this band (the same float test as the full-resolution pass).
+    samples.erase(std::remove_if(samples.begin(), samples.end(),
+                                 [&](const Vec3f& p) { return std::abs(n.dot(p) + d) <= o.plane.band(p.z()); }),
+                  samples.end());
+  }
+  if (candidates == 0) return;
+
+  // The single full-resolution pass. claim: 0 none, else 1 + the claiming
+  // plane, with kClaimInFront set when the pixel lies plane_keep_sigmas depth
+  // sigmas in front of that plane.
+  PlaneLanes<kMaxPlanes> lanes;
+  for (int k = 0; k < candidates; ++k) lanes.set(k, normal[k], offset[k]);
+  const float keep = float(o.plane_keep_sigmas * o.refinement.axial_sigma_per_m2);
+  std::size_t inliers[kMaxPlanes] = {}, behind[kMaxPlanes] = {};
+  ws->plane_claim.assign(view.size() + 8, 0);  // + 8: same_claim_run reads whole words
+  if (candidates <= 4) {
+    claim_pixels(view, o.plane, keep, lanes.first<4>(), candidates, mask->data(), ws->plane_claim.data(),
+                 inliers, behind);
+  } else {
+    claim_pixels(view, o.plane, keep, lanes, candidates, mask->data(), ws->plane_claim.data(), inliers, behind);
+  }
+
+  // The planes the sequential search accepts: those before the first with too few inliers.
+  const double needed = std::max(double(o.plane.min_inliers), o.min_plane_fraction * double(valid));
+  // What a claim byte does to the mask: 0 nothing, 1 remove, 2 remove unless its window is in front.
+  const bool rescue = o.plane_keep_fraction < 1 && o.plane_keep_window > 0;
+  std::uint8_t action[256] = {};
+  int accepted = 0;
+  for (; accepted < candidates && double(inliers[accepted]) >= needed; ++accepted) {
+    if (double(behind[accepted]) > 0.1 * double(inliers[accepted])) continue;  // not background: kept
+    planes->push_back(found[accepted]);
+    action[accepted + 1] = 1;
+    action[(accepted + 1) | kClaimInFront] = rescue ? 2 : 1;
+  }
   const int w = view.width(), h = view.height(), half = o.plane_keep_window;
-  for (int k = 0; k < o.max_planes; ++k) {
-    const DominantPlaneResult pl = find_dominant_plane(view, o.plane, *search);
-    if (!pl.ok() || double(pl.inliers) < o.min_plane_fraction * double(valid)) break;
-    const Vec3f n = pl.plane.normal.cast<float>();
-    const float d = float(pl.plane.offset);
-    std::size_t behind = 0;
-    for (std::size_t i = 0; i < view.size(); ++i) {  // every valid point: a removed wall still counts
-      const Vec3f p = view.point(i);
-      behind += n.dot(p) + d < -2.0f * o.plane.band(p.z()) ? 1 : 0;  // false for NaN
-    }
-    const bool background = double(behind) <= 0.1 * double(pl.inliers);
-    if (background) planes->push_back(pl.plane);
-    const bool rescue = background && o.plane_keep_fraction < 1 && half > 0;
-    if (rescue) mark_in_front(view, o, n, d, ws);
-    for (std::size_t i = 0; i < view.size(); ++i) {
-      if (!(*search)[i]) continue;
-      const Vec3f p = view.point(i);
-      const float e = n.dot(p) + d;
-      if (std::abs(e) > o.plane.band(p.z())) continue;
-      (*search)[i] = 0;
-      if (!background) continue;
-      if (rescue && ws->flags[i]) {
-        const Pixel px = view.pixel(i);
-        const int front = window_count(ws->front_rows, w, h, px.u, px.v, half);
-        const int seen = window_count(ws->valid_rows, w, h, px.u, px.v, half);
-        if (double(front) > o.plane_keep_fraction * double(seen)) continue;  // part of something in front
+  const std::uint8_t* claim = ws->plane_claim.data();
+  std::uint8_t* out = mask->data();
+  const std::size_t size = view.size();
+  for (std::size_t i = 0; i < size; ++i) {
+    const std::uint8_t a = action[claim[i]];
+    if (a == 0) continue;
+    if (a == 2) {
+      // Part of something in front when most valid pixels of its window lie
+      // in front of this plane too.
+      const std::uint8_t mine = claim[i] & std::uint8_t(~kClaimInFront);
+      const int k = mine - 1;
+      const Pixel px = view.pixel(i);
+      const int x0 = std::max(0, px.u - half), x1 = std::min(w - 1, px.u + half);
+      int front = 0, seen = 0;
+      for (int y = std::max(0, px.v - half); y <= std::min(h - 1, px.v + half); ++y) {
+        const std::size_t row = view.index(0, y);
+        for (int xs = x0; xs <= x1; xs += 8) {
+          const int len = std::min(8, x1 - xs + 1);
+          if (same_claim_run(claim + row + xs, len, mine, &front)) {  // the common case: all this plane's
+            seen += len;
+            continue;
+          }
+          for (int x = xs; x < xs + len; ++x) {
+            const std::size_t j = row + std::size_t(x);
+            if ((claim[j] & std::uint8_t(~kClaimInFront)) == mine) {  // the flag is in the claim
+              ++seen;
+              front += claim[j] >> 7;
+            } else if (view.is_valid(j)) {
+              const Vec3f q = view.point(j);
+              ++seen;
+              front += normal[k].dot(q) + offset[k] > keep * q.z() * q.z() ? 1 : 0;
+            }
+          }
+        }
       }
-      (*mask)[i] = 0;
+      if (double(front) > o.plane_keep_fraction * double(seen)) continue;
     }
+    out[i] = 0;
   }
 }
 

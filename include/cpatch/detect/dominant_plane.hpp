@@ -138,6 +138,40 @@ inline bool ransac_plane(const std::vector<Vec3f>& samples, const std::vector<Ve
   return best_count > 0;
 }
 
+/// The usable pixels (valid, and unmasked when a mask is given) of the
+/// sample grid (every `step`-th pixel in u and v), in grid order.
+inline void grid_samples(const OrganizedView& view, int step, Span<const std::uint8_t> mask, std::vector<Vec3f>* out) {
+  out->clear();
+  out->reserve(view.size() / std::size_t(step * step) + 1);
+  for (int v = step / 2; v < view.height(); v += step) {
+    for (int u = step / 2; u < view.width(); u += step) {
+      const std::size_t i = view.index(u, v);
+      if (view.is_valid(i) && (mask.empty() || mask[i])) out->emplace_back(view.point(i));
+    }
+  }
+}
+
+/// The plane of find_dominant_plane from its grid samples alone: RANSAC
+/// scored on a random subset (`score` is its buffer), then refinement; the
+/// normal faces the sensor. kTooFewPoints for fewer than 3 samples, kNoPlane
+/// when every sampled triple is collinear. Everything at full resolution
+/// (the inlier count) is left to the caller.
+inline PlaneStatus plane_of_samples(const std::vector<Vec3f>& samples, const DominantPlaneOptions& o,
+                                    std::vector<Vec3f>* score, Plane3d* plane, int* iterations) {
+  *iterations = 0;
+  if (samples.size() < 3) return PlaneStatus::kTooFewPoints;
+  SplitMix64 pick(o.seed ^ 0x5bd1e995u);
+  score->resize(std::min<std::size_t>(std::size_t(o.score_points), samples.size()));
+  for (auto& p : *score) p = samples[pick.below(std::uint32_t(samples.size()))];
+  Plane3d h;
+  if (!ransac_plane(samples, *score, o, &h, iterations)) return PlaneStatus::kNoPlane;
+  for (int k = 0; k < o.refine_iterations; ++k) {
+    if (!refine_plane(samples, o, &h)) break;
+  }
+  *plane = h.facing(Vec3d::Zero());
+  return PlaneStatus::kOk;
+}
+
 }  // namespace detail
 
 /// The plane with the most points of `view` (only pixels with a nonzero
@@ -161,28 +195,13 @@ inline DominantPlaneResult find_dominant_plane(const OrganizedView& view, const 
                                                     std::to_string(view.size()));
   }
   auto usable = [&](std::size_t i) { return view.is_valid(i) && (mask.empty() || mask[i]); };
-  std::vector<Vec3f> samples;
-  samples.reserve(view.size() / std::size_t(options.sample_step * options.sample_step) + 1);
-  for (int v = options.sample_step / 2; v < view.height(); v += options.sample_step) {
-    for (int u = options.sample_step / 2; u < view.width(); u += options.sample_step) {
-      if (usable(view.index(u, v))) samples.emplace_back(view.point(u, v));
-    }
+  std::vector<Vec3f> samples, score;
+  detail::grid_samples(view, options.sample_step, mask, &samples);
+  const PlaneStatus found = detail::plane_of_samples(samples, options, &score, &r.plane, &r.iterations);
+  if (found == PlaneStatus::kTooFewPoints) {
+    return fail(found, "only " + std::to_string(samples.size()) + " valid sampled points");
   }
-  if (samples.size() < 3) {
-    return fail(PlaneStatus::kTooFewPoints, "only " + std::to_string(samples.size()) + " valid sampled points");
-  }
-  detail::SplitMix64 pick(options.seed ^ 0x5bd1e995u);
-  std::vector<Vec3f> score(std::min<std::size_t>(std::size_t(options.score_points), samples.size()));
-  for (auto& p : score) p = samples[pick.below(std::uint32_t(samples.size()))];
-
-  Plane3d plane;
-  if (!detail::ransac_plane(samples, score, options, &plane, &r.iterations)) {
-    return fail(PlaneStatus::kNoPlane, "all sampled point triples are collinear");
-  }
-  for (int k = 0; k < options.refine_iterations; ++k) {
-    if (!detail::refine_plane(samples, options, &plane)) break;
-  }
-  r.plane = plane.facing(Vec3d::Zero());
+  if (found != PlaneStatus::kOk) return fail(found, "all sampled point triples are collinear");
   const Vec3f n = r.plane.normal.cast<float>();
   const float d = float(r.plane.offset);
   double sum2 = 0;

@@ -159,13 +159,17 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
       cost += loss_cost(o.loss, u, o.huber_sigmas);
       if (jtj) {
         const double w = loss_weight(o.loss, u, o.huber_sigmas) / (sigma * sigma);
-        // A fixed-size outer product: Eigen's selfadjoint rankUpdate takes
-        // a generic path for these sizes and was a fifth of Method I's time.
+        // The upper triangle only, in fixed-size loops (mirrored below):
+        // Eigen's selfadjoint rankUpdate takes a generic path for these
+        // sizes and was a fifth of Method I's time.
         const Eigen::Matrix<double, N, 1> wj = w * J.transpose();
-        jtj->noalias() += wj * J;
+        for (int row = 0; row < N; ++row) {
+          for (int col = row; col < N; ++col) (*jtj)(row, col) += wj[row] * J[col];
+        }
         jtr->noalias() += r * wj;
       }
     }
+    if (jtj) jtj->template triangularView<Eigen::StrictlyLower>() = jtj->transpose();
     return cost;
   };
   MatN jtj;

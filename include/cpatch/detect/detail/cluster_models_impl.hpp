@@ -427,14 +427,18 @@ inline bool cluster_models_planes(const OrganizedView& view, const ClusterModelO
     return fail(DetectStatus::kNotOrganized, "Method I needs an organized cloud, got " + std::to_string(view.width()) +
                                                  "x" + std::to_string(view.height()));
   }
-  ws->mask.assign(view.size(), 0);
+  ws->mask.resize(view.size());
   std::size_t valid = 0;
-  for (std::size_t i = 0; i < view.size(); ++i) {
-    ws->mask[i] = view.is_valid(i) ? 1 : 0;
-    valid += ws->mask[i];
+  // Locals only: byte stores may alias the view's members, which would be reloaded per pixel.
+  std::uint8_t* mask = ws->mask.data();
+  const float* p = view.raw(0);
+  const std::size_t size = view.size(), stride = view.stride();
+  for (std::size_t i = 0; i < size; ++i, p += stride) {
+    mask[i] = OrganizedView::is_valid_xyz(p) ? 1 : 0;
+    valid += mask[i];
   }
   if (valid == 0) return fail(DetectStatus::kNoValidPoints, "the cloud has no valid points");
-  remove_planes(view, options, valid, &ws->mask, &ws->plane_search, &out->planes, ws);
+  remove_planes(view, options, valid, &ws->mask, &out->planes, ws);
   return true;
 }
 
