@@ -137,7 +137,7 @@ inline void link_grid(const OrganizedView& view, const std::uint8_t* mask, const
   for (int v = 0; v < h; ++v) {
     for (int u = 0; u < w; ++u) {
       const std::size_t i = view.index(u, v);
-      if (!view.is_valid(i) || (mask && !mask[i])) {
+      if ((mask && !mask[i]) || !view.is_valid(i)) {  // the mask first: after plane removal most pixels are out
         parent[i] = -1;
         continue;
       }

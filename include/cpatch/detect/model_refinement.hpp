@@ -62,13 +62,32 @@ struct RefinementOptions {
     return true;
   }
 
-  /// Variance of a residual with point gradient g (unit) at point p.
-  double variance(const Vec3d& p, const Vec3d& g) const {
+  /// One point's noise in the form the weighting reads: the variance of a
+  /// residual with unit point gradient g is lateral + excess (g . ray)^2.
+  /// It depends on the point alone, so a fit computes it once per point,
+  /// not at every evaluation.
+  struct PointNoise {
+    Vec3d ray = Vec3d::Zero();  ///< unit viewing direction (zero at the sensor origin)
+    double lateral = 0;         ///< sigma_l^2
+    double excess = 0;          ///< sigma_a^2 - sigma_l^2
+    double variance(const Vec3d& g) const {
+      const double c = g.dot(ray);
+      return lateral + excess * c * c;
+    }
+  };
+
+  PointNoise noise(const Vec3d& p) const {
     const double z = std::max(p.z(), 1e-3), range = p.norm();
     const double sa = axial_sigma_per_m2 * z * z, sl = lateral_sigma_per_m * z;
-    const double c = range > 0 ? g.dot(p) / range : 0.0;
-    return sl * sl + (sa * sa - sl * sl) * c * c;
+    PointNoise n;
+    if (range > 0) n.ray = p / range;
+    n.lateral = sl * sl;
+    n.excess = sa * sa - sl * sl;
+    return n;
   }
+
+  /// Variance of a residual with point gradient g (unit) at point p.
+  double variance(const Vec3d& p, const Vec3d& g) const { return noise(p).variance(g); }
 };
 
 struct RefinementReport {
@@ -139,6 +158,13 @@ double torus_residual(const Vec3d& p, const Vec3d& c, const Vec3d& n, const Vec3
   return sign * s - a;
 }
 
+/// Per-thread scratch for the points' noise: no allocation once a thread
+/// has fitted its largest point set.
+inline std::vector<RefinementOptions::PointNoise>& point_noise_scratch() {
+  thread_local std::vector<RefinementOptions::PointNoise> scratch;
+  return scratch;
+}
+
 /// Levenberg-Marquardt over a problem with a fixed parameter count N:
 /// `eval(i, &J, &g)` returns residual i with its Jacobian row and point
 /// gradient, `point(i)` the point, `apply(delta)` updates the state.
@@ -147,6 +173,9 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
   using VecN = Eigen::Matrix<double, N, 1>;
   using MatN = Eigen::Matrix<double, N, N>;
   RefinementReport rep;
+  std::vector<RefinementOptions::PointNoise>& noise = point_noise_scratch();
+  noise.resize(count);
+  for (std::size_t i = 0; i < count; ++i) noise[i] = o.noise(prob->point(i));
   auto cost_of = [&](const Problem& pr, MatN* jtj, VecN* jtr) {
     double cost = 0;
     if (jtj) jtj->setZero(), jtr->setZero();
@@ -154,7 +183,7 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
     Vec3d g;
     for (std::size_t i = 0; i < count; ++i) {
       const double r = pr.eval(i, &J, &g);
-      const double sigma = std::sqrt(o.variance(pr.point(i), g));
+      const double sigma = std::sqrt(noise[i].variance(g));
       const double u = r / sigma;
       cost += loss_cost(o.loss, u, o.huber_sigmas);
       if (jtj) {
