@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -165,6 +166,46 @@ inline std::vector<RefinementOptions::PointNoise>& point_noise_scratch() {
   return scratch;
 }
 
+/// Two doubles in one SSE2 register: the torus evaluates two points at
+/// once. Lane j holds point i + j; each lane's value is the scalar
+/// expression's, bit for bit (the same operations, no contraction).
+using Lane2 = Eigen::Array2d;
+
+/// torus_residual for two points at once (lane j: point i + j).
+template <int N>
+Lane2 torus_residual2(const Lane2 (&p)[3], const Vec3d& c, const Vec3d& n, const Vec3d& t1, const Vec3d& t2, double R,
+                      double a, Lane2 (&J)[N], Lane2 (&g)[3], bool visible_half) {
+  const Lane2 dx = p[0] - c.x(), dy = p[1] - c.y(), dz = p[2] - c.z();
+  const Lane2 h = (n.x() * dx + n.y() * dy) + n.z() * dz;  // Vec3d::dot's order
+  const Lane2 qx = dx - h * n.x(), qy = dy - h * n.y(), qz = dz - h * n.z();
+  const Lane2 rho = ((qx * qx + qy * qy) + qz * qz).sqrt().max(1e-12);
+  const Lane2 e = rho - R;
+  const Lane2 s = (h * h + e * e).sqrt().max(1e-12);
+  const Lane2 er = e / rho;
+  g[0] = (h * n.x() + er * qx) / s;
+  g[1] = (h * n.y() + er * qy) / s;
+  g[2] = (h * n.z() + er * qz) / s;
+  Lane2 sign = Lane2::Ones();
+  if (visible_half) sign = (((g[0] * p[0] + g[1] * p[1]) + g[2] * p[2]) > 0.0).select(Lane2::Constant(-1.0), sign);
+  const Lane2 tilt = sign * h * R / (rho * s);
+  J[0] = -sign * g[0];
+  J[1] = -sign * g[1];
+  J[2] = -sign * g[2];
+  J[3] = tilt * ((dx * t1.x() + dy * t1.y()) + dz * t1.z());
+  J[4] = tilt * ((dx * t2.x() + dy * t2.y()) + dz * t2.z());
+  J[5] = -sign * e / s;
+  if constexpr (N == 7) J[6] = Lane2::Constant(-1.0);
+  for (Lane2& gk : g) gk *= sign;
+  return sign * s - a;
+}
+
+/// Problems that evaluate two points at once (`eval2`) take the two-lane
+/// path of levenberg_marquardt.
+template <typename Problem, typename = void>
+struct HasEval2 : std::false_type {};
+template <typename Problem>
+struct HasEval2<Problem, std::void_t<decltype(&Problem::eval2)>> : std::true_type {};
+
 /// Levenberg-Marquardt over a problem with a fixed parameter count N:
 /// `eval(i, &J, &g)` returns residual i with its Jacobian row and point
 /// gradient, `point(i)` the point, `apply(delta)` updates the state.
@@ -179,9 +220,47 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
   auto cost_of = [&](const Problem& pr, MatN* jtj, VecN* jtr) {
     double cost = 0;
     if (jtj) jtj->setZero(), jtr->setZero();
+    std::size_t i = 0;
+    if constexpr (HasEval2<Problem>::value) {
+      // Two points per step; each lane accumulates its own sums (the
+      // upper triangle, as below), added together at the end.
+      Lane2 acc[N * (N + 1) / 2], accr[N];
+      for (Lane2& v : acc) v.setZero();
+      for (Lane2& v : accr) v.setZero();
+      for (; i + 1 < count; i += 2) {
+        Lane2 J2[N], g2[3];
+        const Lane2 r = pr.eval2(i, J2, g2);
+        const RefinementOptions::PointNoise &n0 = noise[i], &n1 = noise[i + 1];
+        const Lane2 c = (g2[0] * Lane2(n0.ray.x(), n1.ray.x()) + g2[1] * Lane2(n0.ray.y(), n1.ray.y())) +
+                        g2[2] * Lane2(n0.ray.z(), n1.ray.z());
+        const Lane2 var = Lane2(n0.lateral, n1.lateral) + Lane2(n0.excess, n1.excess) * c * c;
+        const Lane2 sigma = var.sqrt();
+        const Lane2 u = r / sigma;
+        cost += loss_cost(o.loss, u[0], o.huber_sigmas);
+        cost += loss_cost(o.loss, u[1], o.huber_sigmas);
+        if (!jtj) continue;
+        const Lane2 w =
+            Lane2(loss_weight(o.loss, u[0], o.huber_sigmas), loss_weight(o.loss, u[1], o.huber_sigmas)) /
+            (sigma * sigma);
+        Lane2 wj[N];
+        for (int row = 0; row < N; ++row) wj[row] = w * J2[row];
+        int k = 0;
+        for (int row = 0; row < N; ++row) {
+          for (int col = row; col < N; ++col) acc[k++] += wj[row] * J2[col];
+          accr[row] += r * wj[row];
+        }
+      }
+      if (jtj) {
+        int k = 0;
+        for (int row = 0; row < N; ++row) {
+          for (int col = row; col < N; ++col, ++k) (*jtj)(row, col) = acc[k][0] + acc[k][1];
+          (*jtr)[row] = accr[row][0] + accr[row][1];
+        }
+      }
+    }
     Eigen::Matrix<double, 1, N> J;
     Vec3d g;
-    for (std::size_t i = 0; i < count; ++i) {
+    for (; i < count; ++i) {  // every point, or the last of an odd count
       const double r = pr.eval(i, &J, &g);
       const double sigma = std::sqrt(noise[i].variance(g));
       const double u = r / sigma;
@@ -254,6 +333,12 @@ struct TorusProblem {
   Vec3d point(std::size_t i) const { return pts[i].cast<double>(); }
   double eval(std::size_t i, Eigen::Matrix<double, 1, N>* J, Vec3d* g) const {
     return torus_residual<N>(point(i), c, n, t1, t2, R, a, J, g, visible_half);
+  }
+  /// Points i and i + 1.
+  Lane2 eval2(std::size_t i, Lane2 (&J)[N], Lane2 (&g)[3]) const {
+    const Vec3f &p0 = pts[i], &p1 = pts[i + 1];
+    const Lane2 p[3] = {Lane2(p0.x(), p1.x()), Lane2(p0.y(), p1.y()), Lane2(p0.z(), p1.z())};
+    return torus_residual2<N>(p, c, n, t1, t2, R, a, J, g, visible_half);
   }
   void apply(const Eigen::Matrix<double, N, 1>& d) {
     c += d.template head<3>();
