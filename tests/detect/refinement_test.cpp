@@ -95,6 +95,58 @@ TEST(RefineTorus, NoisyRingsNearAndFar) {
   }
 }
 
+// The two-lane torus residual computes, in each lane, the scalar
+// residual's expressions in the same order: residual, Jacobian row and
+// point gradient equal the scalar ones exactly, for both tube models and
+// both parameter counts.
+template <int N>
+void expect_lanes_equal_scalar(bool visible_half) {
+  const Circle3d ring{Vec3d(0.05, -0.1, 1.4), Vec3d(0.2, -0.1, -1).normalized(), 0.12};
+  const std::vector<Vec3f> pts = torus_points(ring, 0.02, 0.004, 7);
+  ASSERT_GT(pts.size(), 100u);
+  detail::TorusProblem<N> pr{pts, ring.centre + Vec3d(0.003, -0.002, 0.01), ring.normal, {}, {}, 0.118, 0.021,
+                             visible_half};
+  detail::tangent_basis(pr.n, &pr.t1, &pr.t2);
+  for (std::size_t i = 0; i + 1 < pts.size(); i += 2) {
+    detail::Lane2 J2[N], g2[3];
+    const detail::Lane2 r2 = pr.eval2(i, J2, g2);
+    for (int lane = 0; lane < 2; ++lane) {
+      Eigen::Matrix<double, 1, N> J;
+      Vec3d g;
+      const double r = pr.eval(i + std::size_t(lane), &J, &g);
+      ASSERT_EQ(r2[lane], r) << "point " << i + lane;
+      for (int k = 0; k < N; ++k) ASSERT_EQ(J2[k][lane], J(k)) << "point " << i + lane << " column " << k;
+      for (int k = 0; k < 3; ++k) ASSERT_EQ(g2[k][lane], g(k)) << "point " << i + lane << " gradient " << k;
+    }
+  }
+}
+
+TEST(RefineTorus, TwoLaneResidualEqualsTheScalarOne) {
+  expect_lanes_equal_scalar<6>(false);
+  expect_lanes_equal_scalar<6>(true);
+  expect_lanes_equal_scalar<7>(false);
+  expect_lanes_equal_scalar<7>(true);
+}
+
+// An odd point count ends on the scalar path: the fit of n and n - 1
+// points of the same ring agree to the noise, and both recover the ring.
+TEST(RefineTorus, OddAndEvenPointCounts) {
+  const Circle3d ring{Vec3d(0.0, 0.05, 1.2), Vec3d(-0.1, 0.1, -1).normalized(), 0.10};
+  std::vector<Vec3f> pts = torus_points(ring, 0.02, 0.002, 9);
+  if (pts.size() % 2 == 0) pts.pop_back();
+  const Circle3d start{ring.centre + Vec3d(0.004, 0.003, -0.01), ring.normal, 0.105};
+  const RingFit odd = refine_torus(pts, start, 0.022);
+  pts.pop_back();
+  const RingFit even = refine_torus(pts, start, 0.022);
+  for (const RingFit* f : {&odd, &even}) {
+    EXPECT_TRUE(f->report.converged);
+    EXPECT_LT((f->circle.centre - ring.centre).norm(), 0.002);
+    EXPECT_NEAR(f->circle.radius, ring.radius, 0.002);
+    EXPECT_NEAR(f->tube_radius, 0.02, 0.002);
+  }
+  EXPECT_LT((odd.circle.centre - even.circle.centre).norm(), 1e-3);
+}
+
 TEST(RefinementOptions, Validate) {
   RefinementOptions o;
   EXPECT_TRUE(o.validate());
