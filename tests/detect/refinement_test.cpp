@@ -95,10 +95,33 @@ TEST(RefineTorus, NoisyRingsNearAndFar) {
   }
 }
 
-// The two-lane torus residual computes, in each lane, the scalar
+// The torus residual of one point, written plainly with Eigen vectors
+// (the form the two-lane residual replaced).
+template <int N>
+double scalar_torus_residual(const Vec3d& p, const Vec3d& c, const Vec3d& n, const Vec3d& t1, const Vec3d& t2,
+                             double R, double a, Eigen::Matrix<double, 1, N>* J, Vec3d* g, bool visible_half) {
+  const Vec3d d = p - c;
+  const double h = n.dot(d);
+  const Vec3d q = d - h * n;
+  const double rho = std::max(q.norm(), 1e-12);
+  const double e = rho - R;
+  const double s = std::max(std::sqrt(h * h + e * e), 1e-12);
+  *g = (h * n + (e / rho) * q) / s;
+  const double sign = visible_half && g->dot(p) > 0 ? -1.0 : 1.0;
+  const double tilt = sign * h * R / (rho * s);
+  J->template head<3>() = -sign * g->transpose();
+  (*J)(3) = tilt * d.dot(t1);
+  (*J)(4) = tilt * d.dot(t2);
+  (*J)(5) = -sign * e / s;
+  if constexpr (N == 7) (*J)(6) = -1.0;
+  *g *= sign;
+  return sign * s - a;
+}
+
+// The two-lane torus residual computes, in each lane, the plain
 // residual's expressions in the same order: residual, Jacobian row and
-// point gradient equal the scalar ones exactly, for both tube models and
-// both parameter counts.
+// point gradient equal the plain ones exactly, for both tube models and
+// both parameter counts; and one point alone (eval) gives the same.
 template <int N>
 void expect_lanes_equal_scalar(bool visible_half) {
   const Circle3d ring{Vec3d(0.05, -0.1, 1.4), Vec3d(0.2, -0.1, -1).normalized(), 0.12};
@@ -113,10 +136,17 @@ void expect_lanes_equal_scalar(bool visible_half) {
     for (int lane = 0; lane < 2; ++lane) {
       Eigen::Matrix<double, 1, N> J;
       Vec3d g;
-      const double r = pr.eval(i + std::size_t(lane), &J, &g);
-      ASSERT_EQ(r2[lane], r) << "point " << i + lane;
-      for (int k = 0; k < N; ++k) ASSERT_EQ(J2[k][lane], J(k)) << "point " << i + lane << " column " << k;
-      for (int k = 0; k < 3; ++k) ASSERT_EQ(g2[k][lane], g(k)) << "point " << i + lane << " gradient " << k;
+      const std::size_t j = i + std::size_t(lane);
+      const double r = scalar_torus_residual<N>(pts[j].cast<double>(), pr.c, pr.n, pr.t1, pr.t2, pr.R, pr.a, &J, &g,
+                                                visible_half);
+      ASSERT_EQ(r2[lane], r) << "point " << j;
+      for (int k = 0; k < N; ++k) ASSERT_EQ(J2[k][lane], J(k)) << "point " << j << " column " << k;
+      for (int k = 0; k < 3; ++k) ASSERT_EQ(g2[k][lane], g(k)) << "point " << j << " gradient " << k;
+      Eigen::Matrix<double, 1, N> J1;
+      Vec3d g1;
+      ASSERT_EQ(pr.eval(j, &J1, &g1), r) << "point " << j;
+      ASSERT_EQ(J1, J) << "point " << j;
+      ASSERT_EQ(g1, g) << "point " << j;
     }
   }
 }

@@ -134,31 +134,6 @@ inline double loss_cost(RobustLoss loss, double u, double k) {
   return a <= k ? 0.5 * u * u : k * (a - 0.5 * k);
 }
 
-/// Torus or circle (with_tube = false) residual of point p: returns the
-/// residual and fills its Jacobian row over (c, n tilt t1 t2, R [, a]) and
-/// the point gradient g.
-template <int N>
-double torus_residual(const Vec3d& p, const Vec3d& c, const Vec3d& n, const Vec3d& t1, const Vec3d& t2, double R,
-                      double a, Eigen::Matrix<double, 1, N>* J, Vec3d* g, bool visible_half = false) {
-  const Vec3d d = p - c;
-  const double h = n.dot(d);
-  const Vec3d q = d - h * n;
-  const double rho = std::max(q.norm(), 1e-12);
-  const double e = rho - R;
-  const double s = std::max(std::sqrt(h * h + e * e), 1e-12);
-  *g = (h * n + (e / rho) * q) / s;
-  // Beyond the centre circle as seen from the sensor: signed distance -s.
-  const double sign = visible_half && g->dot(p) > 0 ? -1.0 : 1.0;
-  const double tilt = sign * h * R / (rho * s);
-  J->template head<3>() = -sign * g->transpose();
-  (*J)(3) = tilt * d.dot(t1);
-  (*J)(4) = tilt * d.dot(t2);
-  (*J)(5) = -sign * e / s;
-  if constexpr (N == 7) (*J)(6) = -1.0;
-  *g *= sign;
-  return sign * s - a;
-}
-
 /// Per-thread scratch for the points' noise: no allocation once a thread
 /// has fitted its largest point set.
 inline std::vector<RefinementOptions::PointNoise>& point_noise_scratch() {
@@ -167,11 +142,13 @@ inline std::vector<RefinementOptions::PointNoise>& point_noise_scratch() {
 }
 
 /// Two doubles in one SSE2 register: the torus evaluates two points at
-/// once. Lane j holds point i + j; each lane's value is the scalar
-/// expression's, bit for bit (the same operations, no contraction).
+/// once, lane j point i + j. The lanes never mix, so one point alone is
+/// the same computation with both lanes holding it.
 using Lane2 = Eigen::Array2d;
 
-/// torus_residual for two points at once (lane j: point i + j).
+/// Torus or circle (a = 0) residual of two points (lane j: point j):
+/// returns the residuals and fills their Jacobian rows over
+/// (c, n tilt t1 t2, R [, a]) and their point gradients g.
 template <int N>
 Lane2 torus_residual2(const Lane2 (&p)[3], const Vec3d& c, const Vec3d& n, const Vec3d& t1, const Vec3d& t2, double R,
                       double a, Lane2 (&J)[N], Lane2 (&g)[3], bool visible_half) {
@@ -185,6 +162,7 @@ Lane2 torus_residual2(const Lane2 (&p)[3], const Vec3d& c, const Vec3d& n, const
   g[0] = (h * n.x() + er * qx) / s;
   g[1] = (h * n.y() + er * qy) / s;
   g[2] = (h * n.z() + er * qz) / s;
+  // Beyond the centre circle as seen from the sensor: signed distance -s.
   Lane2 sign = Lane2::Ones();
   if (visible_half) sign = (((g[0] * p[0] + g[1] * p[1]) + g[2] * p[2]) > 0.0).select(Lane2::Constant(-1.0), sign);
   const Lane2 tilt = sign * h * R / (rho * s);
@@ -332,7 +310,13 @@ struct TorusProblem {
   bool visible_half = false;
   Vec3d point(std::size_t i) const { return pts[i].cast<double>(); }
   double eval(std::size_t i, Eigen::Matrix<double, 1, N>* J, Vec3d* g) const {
-    return torus_residual<N>(point(i), c, n, t1, t2, R, a, J, g, visible_half);
+    const Vec3f& q = pts[i];
+    const Lane2 p[3] = {Lane2::Constant(q.x()), Lane2::Constant(q.y()), Lane2::Constant(q.z())};
+    Lane2 J2[N], g2[3];
+    const Lane2 r = torus_residual2<N>(p, c, n, t1, t2, R, a, J2, g2, visible_half);
+    for (int k = 0; k < N; ++k) (*J)(k) = J2[k][0];
+    *g = Vec3d(g2[0][0], g2[1][0], g2[2][0]);
+    return r[0];
   }
   /// Points i and i + 1.
   Lane2 eval2(std::size_t i, Lane2 (&J)[N], Lane2 (&g)[3]) const {
