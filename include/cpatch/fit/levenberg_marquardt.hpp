@@ -35,10 +35,10 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "cpatch/fit/residual_evaluation.hpp"
+#include "cpatch/fit/small_cholesky.hpp"
 
 namespace cpatch {
 
@@ -68,83 +68,29 @@ struct LmSummary {
 
 namespace detail {
 
-/// In-place Cholesky factor (lower triangle) of a small SPD matrix; false
-/// when a pivot is not positive (or not finite). Plain loops: Eigen's LLT
-/// costs several times more at these sizes.
-template <typename S, int P>
-bool small_cholesky(Eigen::Matrix<S, P, P>& A) {
-  for (int j = 0; j < P; ++j) {
-    S d = A(j, j);
-    for (int k = 0; k < j; ++k) d -= A(j, k) * A(j, k);
-    if (!(d > S(0)) || !std::isfinite(d)) return false;
-    const S l = std::sqrt(d);
-    A(j, j) = l;
-    const S inv = S(1) / l;
-    for (int i = j + 1; i < P; ++i) {
-      S x = A(i, j);
-      for (int k = 0; k < j; ++k) x -= A(i, k) * A(j, k);
-      A(i, j) = x * inv;
-    }
-  }
-  return true;
-}
-
-/// Solves L L^T x = b with the factor from small_cholesky.
-template <typename S, int P>
-void small_cholesky_solve(const Eigen::Matrix<S, P, P>& L, Eigen::Matrix<S, P, 1>& x) {
-  for (int i = 0; i < P; ++i) {
-    S v = x[i];
-    for (int k = 0; k < i; ++k) v -= L(i, k) * x[k];
-    x[i] = v / L(i, i);
-  }
-  for (int i = P - 1; i >= 0; --i) {
-    S v = x[i];
-    for (int k = i + 1; k < P; ++k) v -= L(k, i) * x[k];
-    x[i] = v / L(i, i);
-  }
-}
-
-}  // namespace detail
-
-/// The inverse of a small symmetric positive definite matrix; false (and
-/// `inv` untouched) when it is not numerically positive definite.
-template <typename S, int P>
-bool spd_inverse(const Eigen::Matrix<S, P, P>& A, Eigen::Matrix<S, P, P>& inv) {
-  Eigen::Matrix<S, P, P> L = A;
-  if (!detail::small_cholesky(L)) return false;
-  for (int j = 0; j < P; ++j) {
-    Eigen::Matrix<S, P, 1> e = Eigen::Matrix<S, P, 1>::Unit(j);
-    detail::small_cholesky_solve(L, e);
-    inv.col(j) = e;
-  }
-  inv = (S(0.5) * (inv + inv.transpose())).eval();
-  return true;
-}
-
-namespace detail {
-
 /// Solves the damped system on the free parameters; returns false when it is
 /// singular even with damping. Masked parameters get a zero step.
 template <typename S, int P>
 bool damped_step(const NormalEquations<S, P>& ne, const std::array<bool, static_cast<std::size_t>(P)>& free, S lambda,
                  Eigen::Matrix<S, P, 1>& step) {
-  Eigen::Matrix<S, P, P> A = ne.jtj;
-  Eigen::Matrix<S, P, 1> b = -ne.jtr;
+  // A parameter moves when it is free and the data say something about it
+  // this iteration; the others get a unit row and a zero step.
+  std::array<bool, static_cast<std::size_t>(P)> moves;
+  for (int j = 0; j < P; ++j) moves[j] = free[j] && ne.jtj(j, j) > S(0);
+  // The damped matrix's lower triangle, all the factorisation reads (built
+  // entry by entry: a whole-matrix copy compiles to a string move that
+  // costs more than these loads).
+  Eigen::Matrix<S, P, P> A;
   for (int j = 0; j < P; ++j) {
-    if (!free[j] || !(A(j, j) > S(0))) {  // masked, or no information at all this iteration
-      A.row(j).setZero();
-      A.col(j).setZero();
-      A(j, j) = S(1);
-      b[j] = S(0);
-    } else {
-      A(j, j) *= S(1) + lambda;
-    }
+    A(j, j) = moves[j] ? ne.jtj(j, j) * (S(1) + lambda) : S(1);
+    for (int i = j + 1; i < P; ++i) A(i, j) = moves[i] && moves[j] ? ne.jtj(i, j) : S(0);
+    step[j] = moves[j] ? -ne.jtr[j] : S(0);
   }
   // J^T J is positive semidefinite and the damping makes it definite on the
-  // free parameters, so Cholesky suffices (and is cheaper than pivoted LDLT).
-  if (!small_cholesky(A)) return false;
-  step = b;
-  small_cholesky_solve(A, step);
+  // moving parameters, so a factorisation without pivoting suffices.
+  SmallCholesky<S, P> chol;
+  if (!chol.compute(A)) return false;
+  chol.solve_in_place(step);
   return step.allFinite();
 }
 

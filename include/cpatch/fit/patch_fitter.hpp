@@ -26,7 +26,6 @@
 #include <optional>
 #include <string>
 
-#include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
 #include "cpatch/core/patch.hpp"
@@ -40,6 +39,7 @@
 #include "cpatch/fit/point_set.hpp"
 #include "cpatch/fit/quadric_initialisation.hpp"
 #include "cpatch/fit/residual_evaluation.hpp"
+#include "cpatch/fit/small_cholesky.hpp"
 #include "cpatch/fit/surface_model.hpp"
 #include "cpatch/fit/surface_type_decision.hpp"
 
@@ -114,34 +114,46 @@ class ParaboloidProblem {
   /// (J^T J)^-1 on the free parameters, mapped to the 8-entry layout of
   /// FitResult::covariance (CovarianceIndex).
   Eigen::Matrix<S, 8, 8> covariance(const State& s, const NormalEquations<S, P>& ne) const {
-    Eigen::Matrix<S, P, P> A = ne.jtj;
+    // Fixed parameters get a unit row for the inversion and zero covariance.
+    Eigen::Matrix<S, P, P> A;
     for (int j = 0; j < P; ++j) {
-      if (!free_[j]) {
-        A.row(j).setZero();
-        A.col(j).setZero();
-        A(j, j) = S(1);
+      for (int i = j; i < P; ++i) A(i, j) = free_[i] && free_[j] ? ne.jtj(i, j) : S(i == j);
+    }
+    detail::SmallCholesky<S, P> chol;
+    Eigen::Matrix<S, P, P> C = Eigen::Matrix<S, P, P>::Zero();
+    if (chol.compute(A)) {
+      C = chol.inverse();
+      for (int j = 0; j < P; ++j) {
+        if (free_[j]) continue;
+        C.row(j).setZero();
+        C.col(j).setZero();
       }
     }
-    Eigen::Matrix<S, P, P> cov = Eigen::Matrix<S, P, P>::Zero();
-    if (!spd_inverse(A, cov)) cov.setZero();
-    for (int j = 0; j < P; ++j) {
-      if (!free_[j]) {
-        cov.row(j).setZero();
-        cov.col(j).setZero();
-      }
-    }
-    Eigen::Matrix<S, 8, P> T = Eigen::Matrix<S, 8, P>::Zero();
-    T.template block<2, 2>(0, 0) = model_.curvature_map.template topRows<2>();
-    T.template block<3, 3>(2, 2).setIdentity();
+    // The map to the 8-entry layout is block diagonal: the curvature map K
+    // on (a, b), the identity on the rotation, and on the centre the normal
+    // line's direction in the patch frame (6 parameters) or the identity (8).
+    constexpr int kC = P - 5;  // centre parameters
+    const Mat2<S> K = model_.curvature_map.template topRows<2>();
+    Eigen::Matrix<S, 3, kC> N;
     if constexpr (P == 6) {
-      T.template block<3, 1>(5, 5) = s.rotation.transpose() * n0_;
+      N = s.rotation.transpose() * n0_;
     } else {
-      T.template block<3, 3>(5, 5).setIdentity();
+      N.setIdentity();
     }
-    // Coefficient-wise products: Eigen's general (blocked) product costs
-    // several times more at these sizes.
-    const Eigen::Matrix<S, 8, P> Tc = T.lazyProduct(cov);
-    return Tc.lazyProduct(T.transpose());
+    const auto C00 = C.template block<2, 2>(0, 0), C01 = C.template block<2, 3>(0, 2);
+    const auto C02 = C.template block<2, kC>(0, 5), C11 = C.template block<3, 3>(2, 2);
+    const auto C12 = C.template block<3, kC>(2, 5), C22 = C.template block<kC, kC>(5, 5);
+    Eigen::Matrix<S, 8, 8> out;
+    out.template block<2, 2>(0, 0) = K.lazyProduct(C00).lazyProduct(K.transpose());
+    out.template block<2, 3>(0, 2) = K.lazyProduct(C01);
+    out.template block<2, 3>(0, 5) = K.lazyProduct(C02).lazyProduct(N.transpose());
+    out.template block<3, 3>(2, 2) = C11;
+    out.template block<3, 3>(2, 5) = C12.lazyProduct(N.transpose());
+    out.template block<3, 3>(5, 5) = N.lazyProduct(C22).lazyProduct(N.transpose());
+    out.template block<3, 2>(2, 0) = out.template block<2, 3>(0, 2).transpose();
+    out.template block<3, 2>(5, 0) = out.template block<2, 3>(0, 5).transpose();
+    out.template block<3, 3>(5, 2) = out.template block<3, 3>(2, 5).transpose();
+    return out;
   }
 
  private:

@@ -14,6 +14,15 @@
 #include "cpatch/core/types.hpp"
 #include "cpatch/sensor/range_error_model.hpp"
 
+/// Inlines every call inside a vectorised kernel. Without it GCC leaves
+/// some fixed-size Eigen array assignments as calls in the kernels' cheaper
+/// instantiations (the cost-only one spent half its time in them).
+#if defined(__GNUC__)
+#define CPATCH_FLATTEN __attribute__((flatten))
+#else
+#define CPATCH_FLATTEN
+#endif
+
 namespace cpatch {
 
 template <typename S>

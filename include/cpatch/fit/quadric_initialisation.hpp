@@ -11,12 +11,10 @@
 
 #include <cmath>
 
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 
-#include "cpatch/fit/levenberg_marquardt.hpp"
 #include "cpatch/fit/plane_fit.hpp"
 #include "cpatch/fit/residual_evaluation.hpp"
+#include "cpatch/fit/small_cholesky.hpp"
 #include "cpatch/fit/surface_model.hpp"
 
 namespace cpatch {
@@ -59,6 +57,45 @@ void accumulate_quadric_normal_equations(const PointSet<S>& set, const PlaneEsti
   }
 }
 
+/// The eigen-decomposition of a height field's Hessian [[hxx, hxy], [hxy, hyy]]
+/// in closed form: curvatures ordered |kx| <= |ky| (ties keep kx the
+/// smaller), and the unit direction of kx, its sign chosen so that its first
+/// nonzero coordinate is positive (a deterministic choice of the frame's
+/// half-turn gauge).
+template <typename S>
+struct PrincipalCurvatures {
+  S kx = S(0), ky = S(0);
+  Vec2<S> x_direction = Vec2<S>::UnitX();
+};
+
+template <typename S>
+PrincipalCurvatures<S> principal_curvatures(S hxx, S hxy, S hyy) {
+  const S mean = S(0.5) * (hxx + hyy), half_diff = S(0.5) * (hxx - hyy);
+  const S radius = std::sqrt(half_diff * half_diff + hxy * hxy);  // std::hypot costs more than the rest
+  const S lower = mean - radius, upper = mean + radius;
+  // The upper eigenvalue's vector, from whichever row of H - upper I has
+  // no cancellation; the lower one's is perpendicular to it.
+  Vec2<S> v_upper = half_diff >= S(0) ? Vec2<S>(half_diff + radius, hxy) : Vec2<S>(hxy, radius - half_diff);
+  const S norm = v_upper.norm();
+  // Umbilic or flat (radius 0): any direction is principal; the fallback
+  // makes the lower curvature's direction the start frame's x.
+  v_upper = norm > S(0) && std::isfinite(norm) ? Vec2<S>(v_upper / norm) : Vec2<S>(Vec2<S>::UnitY());
+  PrincipalCurvatures<S> pc;
+  if (std::abs(lower) <= std::abs(upper)) {
+    pc.kx = lower;
+    pc.ky = upper;
+    pc.x_direction = Vec2<S>(-v_upper.y(), v_upper.x());
+  } else {
+    pc.kx = upper;
+    pc.ky = lower;
+    pc.x_direction = v_upper;
+  }
+  if (pc.x_direction.x() < S(0) || (pc.x_direction.x() == S(0) && pc.x_direction.y() < S(0))) {
+    pc.x_direction = -pc.x_direction;
+  }
+  return pc;
+}
+
 /// The initial state for `model`: the plane's frame turned to the principal
 /// directions and tilted to the slope at the normal line, the apex at height
 /// h on that line, curvatures projected onto the model's map. `set` must be
@@ -75,26 +112,21 @@ ModelState<S> quadric_initial_state(const PointSet<S>& set, const PlaneEstimate<
   Eigen::Matrix<S, 6, 6> A;
   Eigen::Matrix<S, 6, 1> b;
   accumulate_quadric_normal_equations(set, plane, A, b);
-  if (!detail::small_cholesky(A)) return state;
+  detail::SmallCholesky<S, 6> chol;
+  if (!chol.compute(A)) return state;
   Eigen::Matrix<S, 6, 1> q = b;
-  detail::small_cholesky_solve(A, q);
+  chol.solve_in_place(q);
   if (!q.allFinite()) return state;
 
-  // Principal curvatures and directions from the Hessian [[2a, b], [b, 2c]].
-  Mat2<S> H;
-  H << S(2) * q[0], q[1], q[1], S(2) * q[2];
-  Eigen::SelfAdjointEigenSolver<Mat2<S>> eig(H);
-  Vec2<S> k = eig.eigenvalues();
-  Mat2<S> V = eig.eigenvectors();
-  if (std::abs(k[0]) > std::abs(k[1])) {  // canonical |kx| <= |ky|
-    std::swap(k[0], k[1]);
-    V.col(0).swap(V.col(1));
-  }
+  // Principal curvatures and directions from the Hessian [[2a, b], [b, 2c]],
+  // canonical |kx| <= |ky|.
+  const PrincipalCurvatures<S> pc = principal_curvatures(S(2) * q[0], q[1], S(2) * q[2]);
+  const Vec2<S> k(pc.kx, pc.ky);
   // Frame: tilted normal from the slope (d, e) at the line, x along the first principal direction.
   const Mat3<S>& F = plane.frame;
   const Vec3<S> nrm = plane.normal();
   const Vec3<S> z_new = F * Vec3<S>(-q[3], -q[4], S(1)).normalized();
-  Vec3<S> x_new = F * Vec3<S>(V(0, 0), V(1, 0), S(0));
+  Vec3<S> x_new = F * Vec3<S>(pc.x_direction.x(), pc.x_direction.y(), S(0));
   x_new = (x_new - x_new.dot(z_new) * z_new).normalized();
   state.rotation.col(0) = x_new;
   state.rotation.col(1) = z_new.cross(x_new);
