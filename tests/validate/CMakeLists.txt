@@ -1,1 +1,1 @@
-cpatch_add_gtest(validate_test SOURCES validation_test.cpp)
+cpatch_add_gtest(validate_test SOURCES validation_test.cpp coverage_reference_test.cpp)

@@ -47,7 +47,10 @@ CoverageSummary<S> bound_coverage(const Patch<S>& patch, Span<const Vec3<P>> poi
   const int ny = std::clamp(static_cast<int>(std::ceil((hi.y() - lo.y()) / side0)), 1, max_cells);
   const S sx = (hi.x() - lo.x()) / S(nx), sy = (hi.y() - lo.y()) / S(ny);
 
-  std::array<int, kMax * kMax> count{};
+  // Only the nx x ny corner of the fixed-size grids is used; clearing all
+  // of them cost more than the whole point loop.
+  std::array<int, kMax * kMax> count;
+  for (int iy = 0; iy < ny; ++iy) std::fill_n(count.begin() + iy * kMax, nx, 0);
   CoverageSummary<S> out;
   for (const auto& q : points) {
     if (!q.allFinite()) continue;
@@ -64,7 +67,7 @@ CoverageSummary<S> bound_coverage(const Patch<S>& patch, Span<const Vec3<P>> poi
   // Bound::contains is computed once: tx[i] + ty[j] <= limit is exactly
   // contains(x_i, y_j) (the same operations in the same order).
   constexpr int kSub = 4;
-  std::array<S, kMax * kSub> xs{}, ys{}, tx{}, ty{};
+  std::array<S, kMax * kSub> xs, ys, tx, ty;  // first nx (ny) * kSub entries written before use
   for (int i = 0; i < nx * kSub; ++i) xs[i] = lo.x() + (S(i / kSub) + (S(i % kSub) + S(0.5)) / S(kSub)) * sx;
   for (int j = 0; j < ny * kSub; ++j) ys[j] = lo.y() + (S(j / kSub) + (S(j % kSub) + S(0.5)) / S(kSub)) * sy;
   const auto& p = bound.params();
@@ -85,10 +88,37 @@ CoverageSummary<S> bound_coverage(const Patch<S>& patch, Span<const Vec3<P>> poi
     for (int i = 0; i < nx * kSub; ++i) tx[i] = share(xs[i], p[0], false);
     for (int j = 0; j < ny * kSub; ++j) ty[j] = share(ys[j], p[1], true);
   }
+  // Per column (row) of cells, the least and greatest share of its samples:
+  // rounding is monotonic, so when the greatest shares sum to at most the
+  // limit every sample of the cell passes, and when the least ones exceed
+  // it none does. Only the cells the boundary crosses test their samples.
+  std::array<S, kMax> tx_min, tx_max, ty_min, ty_max;
+  if (separable) {
+    auto extremes = [&](const std::array<S, kMax * kSub>& t, int cells, std::array<S, kMax>& lo_t,
+                        std::array<S, kMax>& hi_t) {
+      for (int c = 0; c < cells; ++c) {
+        lo_t[c] = hi_t[c] = t[c * kSub];
+        for (int a = 1; a < kSub; ++a) {
+          lo_t[c] = std::min(lo_t[c], t[c * kSub + a]);
+          hi_t[c] = std::max(hi_t[c], t[c * kSub + a]);
+        }
+      }
+    };
+    extremes(tx, nx, tx_min, tx_max);
+    extremes(ty, ny, ty_min, ty_max);
+  }
   // Inside-samples per cell, then the cells judged in m x m blocks.
-  std::array<unsigned char, kMax * kMax> inside{};
+  std::array<unsigned char, kMax * kMax> inside;  // the nx x ny corner is written below
   for (int iy = 0; iy < ny; ++iy) {
     for (int ix = 0; ix < nx; ++ix) {
+      if (separable && tx_max[ix] + ty_max[iy] <= limit) {
+        inside[iy * kMax + ix] = kSub * kSub;
+        continue;
+      }
+      if (separable && tx_min[ix] + ty_min[iy] > limit) {
+        inside[iy * kMax + ix] = 0;
+        continue;
+      }
       int k = 0;
       for (int a = 0; a < kSub; ++a) {
         for (int b = 0; b < kSub; ++b) {
