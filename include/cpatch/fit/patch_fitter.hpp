@@ -140,9 +140,13 @@ class ParaboloidProblem {
     } else {
       N.setIdentity();
     }
-    const auto C00 = C.template block<2, 2>(0, 0), C01 = C.template block<2, 3>(0, 2);
-    const auto C02 = C.template block<2, kC>(0, 5), C11 = C.template block<3, 3>(2, 2);
-    const auto C12 = C.template block<3, kC>(2, 5), C22 = C.template block<kC, kC>(5, 5);
+    // One declaration each: the blocks have different types.
+    const auto C00 = C.template block<2, 2>(0, 0);
+    const auto C01 = C.template block<2, 3>(0, 2);
+    const auto C02 = C.template block<2, kC>(0, 5);
+    const auto C11 = C.template block<3, 3>(2, 2);
+    const auto C12 = C.template block<3, kC>(2, 5);
+    const auto C22 = C.template block<kC, kC>(5, 5);
     Eigen::Matrix<S, 8, 8> out;
     out.template block<2, 2>(0, 0) = K.lazyProduct(C00).lazyProduct(K.transpose());
     out.template block<2, 3>(0, 2) = K.lazyProduct(C01);
