@@ -11,7 +11,6 @@
 
 #include <cmath>
 
-
 #include "cpatch/fit/plane_fit.hpp"
 #include "cpatch/fit/residual_evaluation.hpp"
 #include "cpatch/fit/small_cholesky.hpp"

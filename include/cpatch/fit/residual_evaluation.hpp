@@ -93,9 +93,10 @@ namespace detail {
 /// removes a sixth of the arithmetic. With kCostOnly it returns after the
 /// cost (the Levenberg-Marquardt loop verifies its last step that way).
 template <typename S, int P, bool kHasKz, bool kCostOnly>
-CPATCH_FLATTEN bool evaluate_algebraic_kernel(const PointSet<S>& set, const SurfaceModel<S>& model, const ModelState<S>& state,
-                               const Vec3<S>& n0, RobustLoss loss, S loss_scale, NormalEquations<S, P>& ne,
-                               Eigen::Matrix<S, Eigen::Dynamic, 8>* jacobian_out) {
+CPATCH_FLATTEN bool evaluate_algebraic_kernel(const PointSet<S>& set, const SurfaceModel<S>& model,
+                                              const ModelState<S>& state, const Vec3<S>& n0, RobustLoss loss,
+                                              S loss_scale, NormalEquations<S, P>& ne,
+                                              Eigen::Matrix<S, Eigen::Dynamic, 8>* jacobian_out) {
   constexpr int L = simd_lanes<S>();
   static_assert(PointSet<S>::kLanes % L == 0, "padding must cover whole blocks");
   using V = Eigen::Array<S, L, 1>;

@@ -111,13 +111,15 @@ CoverageSummary<S> bound_coverage(const Patch<S>& patch, Span<const Vec3<P>> poi
   std::array<unsigned char, kMax * kMax> inside;  // the nx x ny corner is written below
   for (int iy = 0; iy < ny; ++iy) {
     for (int ix = 0; ix < nx; ++ix) {
-      if (separable && tx_max[ix] + ty_max[iy] <= limit) {
-        inside[iy * kMax + ix] = kSub * kSub;
-        continue;
-      }
-      if (separable && tx_min[ix] + ty_min[iy] > limit) {
-        inside[iy * kMax + ix] = 0;
-        continue;
+      if (separable) {  // whole cells first; the 16 samples only where the boundary crosses
+        if (tx_max[ix] + ty_max[iy] <= limit) {
+          inside[iy * kMax + ix] = kSub * kSub;
+          continue;
+        }
+        if (tx_min[ix] + ty_min[iy] > limit) {
+          inside[iy * kMax + ix] = 0;
+          continue;
+        }
       }
       int k = 0;
       for (int a = 0; a < kSub; ++a) {
