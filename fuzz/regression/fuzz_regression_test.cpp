@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cpatch/core/patch_encoding.hpp"
+#include "cpatch/fit/patch_fitter.hpp"
 
 namespace {
 
@@ -59,6 +60,36 @@ TEST(FuzzRegression, TinyCurvaturesOfTheSameSignAreElliptic) {
     cpatch::Surface<float>::elliptic_paraboloid(-1e-23f, 1e-23f);
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("kx=-1e-23"), std::string::npos) << e.what();
+  }
+}
+
+// fit_fuzz (crash_float_moment_overflow, found by the clang build): a float
+// fit threw std::invalid_argument out of fit_patch. Points whose weighted
+// plane fit is fine can still have second moments beyond FLT_MAX in the
+// plane (here one point 2e19 m along x, on the plane): the boundary got an
+// inf or NaN size and the Bound refused it. Every bound type now ends
+// kNumericalFailure with the reason.
+TEST(FuzzRegression, BoundaryMomentsThatOverflowAreANumericalFailure) {
+  EXPECT_FALSE(reproducer("fit_fuzz", "crash_float_moment_overflow").empty());  // replayed by the fuzz runs
+  std::vector<cpatch::Vec3f> pts;
+  for (int i = 0; i < 30; ++i) {
+    pts.emplace_back(1e-3f * float(i % 6) - 2.5e-3f, 1e-3f * float(i / 6) - 2e-3f, 1.0f + 1e-4f * float(i % 3));
+  }
+  pts.emplace_back(2e19f, 0.0f, 1.0f);
+  for (const cpatch::BoundType bound : {cpatch::BoundType::kCircle, cpatch::BoundType::kEllipse,
+                                        cpatch::BoundType::kRectangle, cpatch::BoundType::kConvexQuad}) {
+    cpatch::FitOptions o;
+    o.surface_type = cpatch::SurfaceType::kPlane;
+    o.bound_type = bound;
+    cpatch::FitWorkspace<float> ws;
+    const auto fit = [&] {
+      return cpatch::fit_patch<float, float>(cpatch::Span<const cpatch::Vec3f>(pts.data(), pts.size()),
+                                             cpatch::SensorModel(cpatch::DisparityRangeError::kinect()), o, ws);
+    };
+    cpatch::FitResult<float> r;
+    ASSERT_NO_THROW(r = fit()) << cpatch::to_string(bound);
+    EXPECT_EQ(r.status, cpatch::FitStatus::kNumericalFailure) << cpatch::to_string(bound) << ": " << r.message;
+    EXPECT_NE(r.message.find("the fitted patch is invalid"), std::string::npos) << r.message;
   }
 }
 

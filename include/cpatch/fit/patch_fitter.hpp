@@ -338,14 +338,16 @@ FitResult<S> finish_patch(FitWorkspace<S>& ws, ModelState<S> state, Eigen::Matri
     change_frame<S>(state, cov, Vec3<S>(S(1), S(-1), S(-1)).asDiagonal(), -Mat2<S>::Identity());
   }
   local_coordinates(ws.points, state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
-  const BoundaryFit<S> b = fit_boundary(ws.scratch.xl, ws.scratch.yl, n, type, o.bound_type, S(o.bound_containment));
-  state.apex += state.rotation * Vec3<S>(b.apex_shift.x(), b.apex_shift.y(), S(0));  // along invariant directions
-  if (b.spin != S(0)) {
-    change_frame<S>(state, cov, Eigen::AngleAxis<S>(b.spin, Vec3<S>::UnitZ()).toRotationMatrix(),
-                    Mat2<S>::Identity());
-  }
   FitResult<S> r;
+  // The boundary throws too: second moments of finite points can overflow
+  // (float coordinates near FLT_MAX), and a bound must have finite sizes.
   try {
+    const BoundaryFit<S> b = fit_boundary(ws.scratch.xl, ws.scratch.yl, n, type, o.bound_type, S(o.bound_containment));
+    state.apex += state.rotation * Vec3<S>(b.apex_shift.x(), b.apex_shift.y(), S(0));  // along invariant directions
+    if (b.spin != S(0)) {
+      change_frame<S>(state, cov, Eigen::AngleAxis<S>(b.spin, Vec3<S>::UnitZ()).toRotationMatrix(),
+                      Mat2<S>::Identity());
+    }
     r.patch = Patch<S>(Surface<S>::make(type, state.k.x(), state.k.y()), b.bound,
                        RigidTransform<S>{state.rotation, ws.points.origin + state.apex});
   } catch (const std::invalid_argument& e) {
