@@ -126,4 +126,26 @@ TEST(PcdRegression, RealFramesStillRead) {
   if (read == 0) GTEST_SKIP() << "no real frames under " << dir;
 }
 
+// pcd_fuzz (crash_float_label_beyond_uint32): a label field of TYPE F
+// holding 1.4e10. Casting it to uint32 was undefined behaviour (UBSan).
+// Values no uint32 holds now read as label 0, like negative and NaN ones.
+TEST(PcdRegression, LabelsBeyondUint32ReadAsZero) {
+  const cpatch::PcdReadResult fuzzed = cpatch::read_pcd(reproducer("crash_float_label_beyond_uint32"));
+  EXPECT_TRUE(fuzzed.ok() || !fuzzed.message.empty());
+  const std::string path = write_temp("cpatch_pcd_float_labels.pcd",
+                                      "VERSION 0.7\nFIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"
+                                      "WIDTH 3\nHEIGHT 2\nPOINTS 6\nDATA ascii\n"
+                                      "0 0 1 1.5e10\n0 0 1 -3\n0 0 1 nan\n0 0 1 7\n0 0 1 16777216\n0 0 1 4294967296\n");
+  const cpatch::PcdReadResult r = cpatch::read_pcd(path);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(r.cloud.labels.size(), 6u);
+  EXPECT_EQ(r.cloud.labels[0], 0u);
+  EXPECT_EQ(r.cloud.labels[1], 0u);
+  EXPECT_EQ(r.cloud.labels[2], 0u);
+  EXPECT_EQ(r.cloud.labels[3], 7u);
+  EXPECT_EQ(r.cloud.labels[4], 16777216u);
+  EXPECT_EQ(r.cloud.labels[5], 0u);  // 2^32
+  std::remove(path.c_str());
+}
+
 }  // namespace

@@ -298,7 +298,10 @@ PcdReadResult read_pcd(const std::string& path, const PcdReadOptions& options) {
     c.labels.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
       const double v = read_scalar(blob, *fl, i);
-      c.labels[i] = std::isfinite(v) && v >= 0 ? static_cast<std::uint32_t>(v) : 0u;
+      // A float or 64-bit label field can hold any value; only those a
+      // uint32 holds are labels (the cast of the others is undefined).
+      const bool label = v >= 0 && v <= double(std::numeric_limits<std::uint32_t>::max());  // false for NaN
+      c.labels[i] = label ? static_cast<std::uint32_t>(v) : 0u;
     }
   }
   return r;

@@ -19,7 +19,9 @@ const char* to_string(PcdStatus s);
 struct PcdReadOptions {
   bool require_organized = true;  ///< refuse clouds with height 1 (kNotOrganized)
   bool read_colors = true;        ///< read rgb / rgba into OrganizedCloud::colors when present
-  bool read_labels = true;        ///< read a `label` field into OrganizedCloud::labels when present
+  /// read a `label` field into OrganizedCloud::labels when present; a value
+  /// that is no label (negative, non-finite, above 2^32 - 1) reads as 0
+  bool read_labels = true;
 };
 
 struct PcdReadResult {
