@@ -146,5 +146,20 @@ TEST(Validation, BadInput) {
   EXPECT_NE(why.find("in [0, 1000]"), std::string::npos) << why;
 }
 
+// fit_fuzz (crash_coverage_cells_beyond_int): an ellipse 1e26 times longer
+// than wide asked for more grid cells than an int holds; the cast was
+// undefined behaviour (UBSan). The cell counts are clamped before it.
+TEST(Coverage, ExtremelyElongatedBoundsUseTheMaximumGrid) {
+  const Patchd p(Surface<double>::plane(), Bound<double>::ellipse(1e13, 1e-13), RigidTransformd{Mat3d::Identity(), Vec3d(0, 0, 1)});
+  std::vector<Vec3d> pts;
+  for (int i = 0; i < 50; ++i) pts.emplace_back(1e11 * (i - 25), 0.0, 1.0);
+  const ValidationOptions o;
+  const CoverageSummary<double> c = bound_coverage(p, Span<const Vec3d>(pts), o);
+  EXPECT_EQ(c.points_inside, 50);
+  EXPECT_GE(c.cells, 1);
+  EXPECT_LE(c.cells, o.coverage_max_cells);  // one row of at most the maximum number of cells
+  EXPECT_TRUE(c.coverage >= 0.0 && c.coverage <= 1.0) << c.coverage;
+}
+
 }  // namespace
 }  // namespace cpatch

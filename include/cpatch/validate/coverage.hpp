@@ -43,8 +43,13 @@ CoverageSummary<S> bound_coverage(const Patch<S>& patch, Span<const Vec3<P>> poi
   bound.extent(lo, hi);
   const S side0 = S(o.coverage_cell_fraction) * bound.equivalent_radius();
   const int max_cells = std::clamp(o.coverage_max_cells, 1, kMax);
-  const int nx = std::clamp(static_cast<int>(std::ceil((hi.x() - lo.x()) / side0)), 1, max_cells);
-  const int ny = std::clamp(static_cast<int>(std::ceil((hi.y() - lo.y()) / side0)), 1, max_cells);
+  // Clamped before the cast: a very elongated bound asks for more cells
+  // than an int holds (and the cast of that is undefined); NaN gives 1.
+  auto cells_along = [&](S extent) {
+    const S c = std::ceil(extent / side0);
+    return c >= S(max_cells) ? max_cells : c >= S(1) ? static_cast<int>(c) : 1;
+  };
+  const int nx = cells_along(hi.x() - lo.x()), ny = cells_along(hi.y() - lo.y());
   const S sx = (hi.x() - lo.x()) / S(nx), sy = (hi.y() - lo.y()) / S(ny);
 
   // Only the nx x ny corner of the fixed-size grids is used; clearing all
