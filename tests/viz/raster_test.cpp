@@ -96,6 +96,25 @@ TEST(FillDisc, AreaAndCentre) {
   EXPECT_NEAR(area, kPi<double> * 64.0, 3.0);  // coverage antialiasing is accurate to about a pixel per unit of perimeter / 16
 }
 
+// Coordinates beyond an int (a vertex a hair in front of the camera plane
+// projects there): the pixel ranges are clamped before their int casts,
+// which were undefined behaviour; what lies in the image is still drawn.
+TEST(Raster, CoordinatesBeyondAnIntAreClampedNotCast) {
+  Image im(32, 24, kBlack);
+  fill_disc(im, {1e30, -1e30}, 5.0, kRed);
+  fill_disc(im, {16.0, 12.0}, 1e300, kRed);  // covers the image
+  EXPECT_EQ(count_not(im, kRed), 0);  // the second disc covers the image
+  Image poly(32, 24, kBlack);
+  fill_polygon(poly, {{-1e30, -1e30}, {1e30, -1e30}, {1e30, 1e30}, {-1e30, 1e30}}, kRed);
+  EXPECT_EQ(count_not(poly, kRed), 0);
+  Image seg(32, 24, kBlack);
+  draw_polyline(seg, {{-1e30, 12.0}, {1e30, 12.0}, {1e30, 1e30}}, false, {kRed, 1.0, 1.0f});
+  EXPECT_GT(count_not(seg, kBlack), 0);
+  Image wide(32, 24, kBlack);
+  draw_line(wide, {16.0, 12.0}, {17.0, 12.0}, {kRed, 1e30, 1.0f});
+  EXPECT_EQ(count_not(wide, kRed), 0);
+}
+
 TEST(Text, GlyphsStayInTheirCells) {
   Image im(40, 12, kBlack);
   TextStyle ts;

@@ -168,7 +168,8 @@ void draw_frame(Image& image, const PinholeIntrinsics& K, const RigidTransform<S
       const Vec2d at = pt + 7.0 * dir;
       TextStyle ts;
       ts.colour = kAxisColours[static_cast<std::size_t>(k)];
-      draw_text(image, static_cast<int>(std::lround(at.x())) - 2, static_cast<int>(std::lround(at.y())) - 3,
+      constexpr int kFar = 1 << 20;  // far outside any image; keeps the int arithmetic defined
+      draw_text(image, detail::floor_clamped(at.x() + 0.5, -kFar, kFar) - 2, detail::floor_clamped(at.y() + 0.5, -kFar, kFar) - 3,
                 kLetters[static_cast<std::size_t>(k)], ts);
     }
   }

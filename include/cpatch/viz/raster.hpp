@@ -30,6 +30,17 @@ struct Stroke {
 
 namespace detail {
 
+/// floor(x) and ceil(x) as ints clamped to [lo, hi], NaN to lo: projected
+/// coordinates can lie far beyond an int, and casting those is undefined.
+inline int floor_clamped(double x, int lo, int hi) {
+  const double f = std::floor(x);
+  return f >= hi ? hi : f >= lo ? static_cast<int>(f) : lo;
+}
+inline int ceil_clamped(double x, int lo, int hi) {
+  const double c = std::ceil(x);
+  return c >= hi ? hi : c >= lo ? static_cast<int>(c) : lo;
+}
+
 /// Liang-Barsky: clips segment a-b to the box [lo, hi]^2 in place; false when nothing is left.
 inline bool clip_segment(Vec2d* a, Vec2d* b, const Vec2d& lo, const Vec2d& hi) {
   const Vec2d d = *b - *a;
@@ -83,14 +94,15 @@ void rasterize_segment(int width, int height, Vec2d a, Vec2d b, double hw, Visit
   const double a_major = steep ? a.y() : a.x(), b_major = steep ? b.y() : b.x();
   // Walk the major axis; across it, the thick line spans (hw + 1) / cos(angle) pixels.
   const double across = (hw + 1.0) * (std::abs(major) > 0.0 ? d.norm() / std::abs(major) : 1.0);
-  const int m_lo = std::max(0, static_cast<int>(std::ceil(std::min(a_major, b_major) - hw - 1.0)));
-  const int m_hi = std::min((steep ? height : width) - 1, static_cast<int>(std::floor(std::max(a_major, b_major) + hw + 1.0)));
+  const int m_size = steep ? height : width;
+  const int m_lo = ceil_clamped(std::min(a_major, b_major) - hw - 1.0, 0, m_size);
+  const int m_hi = floor_clamped(std::max(a_major, b_major) + hw + 1.0, -1, m_size - 1);
   const int k_max = (steep ? width : height) - 1;
   for (int m = m_lo; m <= m_hi; ++m) {
     const double s = std::abs(major) > 0.0 ? std::clamp((m - a_major) / major, 0.0, 1.0) : 0.0;
     const double c = steep ? a.x() + s * d.x() : a.y() + s * d.y();
-    const int k_lo = std::max(0, static_cast<int>(std::ceil(c - across)));
-    const int k_hi = std::min(k_max, static_cast<int>(std::floor(c + across)));
+    const int k_lo = ceil_clamped(c - across, 0, k_max + 1);
+    const int k_hi = floor_clamped(c + across, -1, k_max);
     for (int k = k_lo; k <= k_hi; ++k) {
       const int u = steep ? k : m, v = steep ? m : k;
       const float cov = coverage(hw, segment_distance(Vec2d(u, v), a, b));
@@ -122,9 +134,9 @@ inline void draw_segments(Image& image, const std::vector<std::array<Vec2d, 2>>&
       lo_v = std::min(lo_v, p.y() - reach), hi_v = std::max(hi_v, p.y() + reach);
     }
   }
-  const int u0 = std::max(0, static_cast<int>(std::floor(lo_u))), v0 = std::max(0, static_cast<int>(std::floor(lo_v)));
-  const int u1 = std::min(image.width() - 1, static_cast<int>(std::ceil(hi_u)));
-  const int v1 = std::min(image.height() - 1, static_cast<int>(std::ceil(hi_v)));
+  const int u0 = detail::floor_clamped(lo_u, 0, image.width()), v0 = detail::floor_clamped(lo_v, 0, image.height());
+  const int u1 = detail::ceil_clamped(hi_u, -1, image.width() - 1);
+  const int v1 = detail::ceil_clamped(hi_v, -1, image.height() - 1);
   if (u1 < u0 || v1 < v0) return;
   const auto bw = static_cast<std::size_t>(u1 - u0 + 1);
   std::vector<float> cover(bw * static_cast<std::size_t>(v1 - v0 + 1), 0.0f);
@@ -154,10 +166,10 @@ inline void draw_polyline(Image& image, const std::vector<Vec2d>& points, bool c
 /// An antialiased filled disc of radius `radius_px` about `centre`.
 inline void fill_disc(Image& image, const Vec2d& centre, double radius_px, Rgb8 colour, float alpha = 1.0f) {
   if (image.empty() || !centre.allFinite() || !(radius_px > 0.0)) return;
-  const int u0 = std::max(0, static_cast<int>(std::floor(centre.x() - radius_px - 1.0)));
-  const int u1 = std::min(image.width() - 1, static_cast<int>(std::ceil(centre.x() + radius_px + 1.0)));
-  const int v0 = std::max(0, static_cast<int>(std::floor(centre.y() - radius_px - 1.0)));
-  const int v1 = std::min(image.height() - 1, static_cast<int>(std::ceil(centre.y() + radius_px + 1.0)));
+  const int u0 = detail::floor_clamped(centre.x() - radius_px - 1.0, 0, image.width());
+  const int u1 = detail::ceil_clamped(centre.x() + radius_px + 1.0, -1, image.width() - 1);
+  const int v0 = detail::floor_clamped(centre.y() - radius_px - 1.0, 0, image.height());
+  const int v1 = detail::ceil_clamped(centre.y() + radius_px + 1.0, -1, image.height() - 1);
   for (int v = v0; v <= v1; ++v)
     for (int u = u0; u <= u1; ++u) {
       const float cov = detail::coverage(radius_px, (Vec2d(u, v) - centre).norm());
@@ -177,8 +189,8 @@ inline void fill_polygon(Image& image, const std::vector<Vec2d>& points, Rgb8 co
     y_lo = std::min(y_lo, p.y());
     y_hi = std::max(y_hi, p.y());
   }
-  const int v0 = std::max(0, static_cast<int>(std::ceil(y_lo)));
-  const int v1 = std::min(image.height() - 1, static_cast<int>(std::floor(y_hi)));
+  const int v0 = detail::ceil_clamped(y_lo, 0, image.height());
+  const int v1 = detail::floor_clamped(y_hi, -1, image.height() - 1);
   std::vector<double> xs;
   for (int v = v0; v <= v1; ++v) {
     xs.clear();
@@ -189,8 +201,8 @@ inline void fill_polygon(Image& image, const std::vector<Vec2d>& points, Rgb8 co
     }
     std::sort(xs.begin(), xs.end());
     for (std::size_t k = 0; k + 1 < xs.size(); k += 2) {
-      const int u0 = std::max(0, static_cast<int>(std::ceil(xs[k])));
-      const int u1 = std::min(image.width() - 1, static_cast<int>(std::ceil(xs[k + 1])) - 1);
+      const int u0 = detail::ceil_clamped(xs[k], 0, image.width());
+      const int u1 = detail::ceil_clamped(xs[k + 1], 0, image.width()) - 1;
       for (int u = u0; u <= u1; ++u) image.blend(u, v, colour, alpha);
     }
   }
