@@ -46,5 +46,20 @@ void BM_Fit(benchmark::State& state) {
 BENCHMARK_TEMPLATE(BM_Fit, double)->Name("BM_Fit")->Arg(20)->Arg(50)->Arg(100)->Arg(200);
 BENCHMARK_TEMPLATE(BM_Fit, float)->Name("BM_Fit_float")->Arg(50);
 
+// BM_Fit/50 with the kernels capped at a level (simd_level.hpp), the
+// second argument: 0 baseline, 1 AVX2, 2 AVX-512 (capped at what the CPU
+// has; BM_Fit itself runs the detected level). The baseline is what the
+// fit costs without run-time dispatch, in the same binary.
+template <typename S>
+void BM_Fit_SimdLevel(benchmark::State& state) {
+  const auto level = static_cast<SimdLevel>(state.range(1));
+  set_simd_level(level);
+  state.SetLabel(to_string(simd_level()));
+  BM_Fit<S>(state);
+  set_simd_level(SimdLevel::kAvx512);
+}
+BENCHMARK_TEMPLATE(BM_Fit_SimdLevel, double)->Name("BM_Fit_SimdLevel")->Args({50, 0})->Args({50, 1})->Args({50, 2});
+BENCHMARK_TEMPLATE(BM_Fit_SimdLevel, float)->Name("BM_Fit_float_SimdLevel")->Args({50, 0})->Args({50, 2});
+
 }  // namespace
 }  // namespace cpatch

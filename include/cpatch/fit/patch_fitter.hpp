@@ -74,7 +74,7 @@ class ParaboloidProblem {
                                       jacobian_out);
     }
     return evaluate_algebraic<S, P>(set_, model_, s, n0_, options_.robust_loss, S(options_.robust_scale), ne,
-                                    jacobian_out);
+                                    jacobian_out, level_);
   }
 
   /// The cost alone at `s` (what evaluate() would put in ne.cost).
@@ -86,7 +86,7 @@ class ParaboloidProblem {
       cost = ne.cost;
       return ok;
     }
-    return evaluate_algebraic_cost<S>(set_, model_, s, options_.robust_loss, S(options_.robust_scale), cost);
+    return evaluate_algebraic_cost<S>(set_, model_, s, options_.robust_loss, S(options_.robust_scale), cost, level_);
   }
 
   State retract(const State& s, const Eigen::Matrix<S, P, 1>& step) const {
@@ -168,6 +168,7 @@ class ParaboloidProblem {
   ResidualScratch<S>& scratch_;
   S radius_;
   std::array<bool, P> free_{};
+  SimdLevel level_ = simd_level();  // read once: every evaluation of one solve runs the same kernel
 
  public:
   /// When set, evaluate() also stores the weighted Jacobian rows (tests).

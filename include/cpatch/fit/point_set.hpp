@@ -54,7 +54,9 @@ struct PointSet {
   /// covariance) so the vectorised kernels run whole blocks.
   ArrayX<S> valid;
 
-  static constexpr int kLanes = detail::simd_lanes<S>();
+  /// Padding granule: one 512-bit register, the widest block any kernel
+  /// runs (the run-time dispatched ones included).
+  static constexpr int kLanes = 64 / static_cast<int>(sizeof(S));
   int padded_size() const { return (size + kLanes - 1) / kLanes * kLanes; }
 
   void reserve(int capacity) {

@@ -24,17 +24,13 @@
 #include <Eigen/Core>
 
 #include "cpatch/fit/fit_options.hpp"
+#include "cpatch/fit/normal_equations.hpp"
 #include "cpatch/fit/point_set.hpp"
+#include "cpatch/fit/simd_level.hpp"
 #include "cpatch/fit/surface_model.hpp"
+#include "cpatch/fit/wide_algebraic_kernel.hpp"
 
 namespace cpatch {
-
-template <typename S, int P>
-struct NormalEquations {
-  Eigen::Matrix<S, P, P> jtj = Eigen::Matrix<S, P, P>::Zero();
-  Eigen::Matrix<S, P, 1> jtr = Eigen::Matrix<S, P, 1>::Zero();
-  S cost = S(0);  ///< sum of rho(r_i^2)
-};
 
 /// Per-point scratch arrays of a fit, grown once and reused.
 template <typename S>
@@ -227,11 +223,24 @@ CPATCH_FLATTEN bool evaluate_algebraic_kernel(const PointSet<S>& set, const Surf
 
 }  // namespace detail
 
+/// `level`: the instruction set of the common case (a paraboloid, P = 6,
+/// no robust loss, no jacobian_out), which runs the wide kernels of
+/// wide_algebraic_kernel.hpp at kAvx2 and kAvx512; everything else runs
+/// the baseline kernel.
 template <typename S, int P>
 bool evaluate_algebraic(const PointSet<S>& set, const SurfaceModel<S>& model, const ModelState<S>& state,
                         const Vec3<S>& n0, RobustLoss loss, S loss_scale, NormalEquations<S, P>& ne,
-                        Eigen::Matrix<S, Eigen::Dynamic, 8>* jacobian_out = nullptr) {
+                        Eigen::Matrix<S, Eigen::Dynamic, 8>* jacobian_out = nullptr, SimdLevel level = simd_level()) {
   static_assert(P == 6 || P == 8, "6 parameters (apex on the normal line) or 8 (free apex)");
+#if CPATCH_WIDE_KERNELS
+  if constexpr (P == 6) {
+    if (level != SimdLevel::kBaseline && is_paraboloid(model.type) && loss == RobustLoss::kNone && !jacobian_out) {
+      return detail::wide_algebraic<S, false>(level, set, model, state, n0, ne);
+    }
+  }
+#else
+  (void)level;
+#endif
   if (is_paraboloid(model.type)) {
     return detail::evaluate_algebraic_kernel<S, P, false, false>(set, model, state, n0, loss, loss_scale, ne,
                                                                  jacobian_out);
@@ -240,13 +249,23 @@ bool evaluate_algebraic(const PointSet<S>& set, const SurfaceModel<S>& model, co
                                                               jacobian_out);
 }
 
-/// The cost alone (sum of rho(r_i^2)), bit-identical to evaluate_algebraic's;
-/// about a quarter of its arithmetic. Returns false if it is not finite.
+/// The cost alone (sum of rho(r_i^2)), bit-identical to evaluate_algebraic's
+/// at the same `level`; about a quarter of its arithmetic. Returns false if
+/// it is not finite.
 template <typename S>
 bool evaluate_algebraic_cost(const PointSet<S>& set, const SurfaceModel<S>& model, const ModelState<S>& state,
-                             RobustLoss loss, S loss_scale, S& cost) {
+                             RobustLoss loss, S loss_scale, S& cost, SimdLevel level = simd_level()) {
   NormalEquations<S, 6> ne;  // only .cost is written
   const Vec3<S> unused = Vec3<S>::UnitZ();
+#if CPATCH_WIDE_KERNELS
+  if (level != SimdLevel::kBaseline && is_paraboloid(model.type) && loss == RobustLoss::kNone) {
+    const bool ok = detail::wide_algebraic<S, true>(level, set, model, state, unused, ne);
+    cost = ne.cost;
+    return ok;
+  }
+#else
+  (void)level;
+#endif
   const bool ok = is_paraboloid(model.type)
                       ? detail::evaluate_algebraic_kernel<S, 6, false, true>(set, model, state, unused, loss,
                                                                             loss_scale, ne, nullptr)
