@@ -8,7 +8,7 @@
 ///
 /// Results are deterministic on one machine. Across instruction sets they
 /// differ in the last bits (other lane counts sum in another order, and
-/// AVX-512 fuses multiply-adds); set_simd_level(SimdLevel::kBaseline)
+/// the wide levels fuse multiply-adds); set_simd_level(SimdLevel::kBaseline)
 /// makes every machine compute what baseline x86-64 computes.
 
 #include <atomic>
@@ -17,7 +17,7 @@ namespace cpatch {
 
 enum class SimdLevel : int {
   kBaseline = 0,  ///< the build's own flags (SSE2 on baseline x86-64; every non-x86 target)
-  kAvx2 = 1,      ///< 256-bit lanes
+  kAvx2 = 1,      ///< 256-bit lanes, fused multiply-add (AVX2 + FMA)
   kAvx512 = 2,    ///< 512-bit lanes (AVX-512F)
 };
 
@@ -43,7 +43,7 @@ inline SimdLevel detected_simd_level() {
   static const SimdLevel level = [] {
     __builtin_cpu_init();
     if (__builtin_cpu_supports("avx512f")) return SimdLevel::kAvx512;
-    if (__builtin_cpu_supports("avx2")) return SimdLevel::kAvx2;
+    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return SimdLevel::kAvx2;
     return SimdLevel::kBaseline;
   }();
   return level;

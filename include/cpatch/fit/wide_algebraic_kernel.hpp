@@ -1,8 +1,8 @@
 #pragma once
 /// \file
 /// The algebraic kernel's common case (a paraboloid on the normal line, 6
-/// parameters, no robust loss: every default fit) compiled for AVX2 and
-/// AVX-512 beside the build's baseline, for run-time dispatch
+/// parameters, no robust loss: every default fit) compiled for AVX2 (with
+/// FMA) and AVX-512 beside the build's baseline, for run-time dispatch
 /// (simd_level.hpp). Same arithmetic as evaluate_algebraic_kernel in
 /// residual_evaluation.hpp, whose comments derive it.
 ///
@@ -50,10 +50,10 @@ __attribute__((target("avx512f"))) inline void wide_rsqrt(Wide8d& out, const Wid
 __attribute__((target("avx512f"))) inline void wide_rsqrt(Wide16f& out, const Wide16f& x) {
   out = (Wide16f)_mm512_div_ps(_mm512_set1_ps(1.0f), _mm512_mask_sqrt_ps((__m512)x, __mmask16(0xffff), (__m512)x));
 }
-__attribute__((target("avx2"))) inline void wide_rsqrt(Wide4d& out, const Wide4d& x) {
+__attribute__((target("avx2,fma"))) inline void wide_rsqrt(Wide4d& out, const Wide4d& x) {
   out = (Wide4d)_mm256_div_pd(_mm256_set1_pd(1.0), _mm256_sqrt_pd((__m256d)x));
 }
-__attribute__((target("avx2"))) inline void wide_rsqrt(Wide8f& out, const Wide8f& x) {
+__attribute__((target("avx2,fma"))) inline void wide_rsqrt(Wide8f& out, const Wide8f& x) {
   out = (Wide8f)_mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_sqrt_ps((__m256)x));
 }
 
@@ -157,7 +157,7 @@ __attribute__((target("avx512f"), flatten)) bool wide_algebraic_avx512(const Poi
 }
 
 template <typename S, bool kCostOnly>
-__attribute__((target("avx2"), flatten)) bool wide_algebraic_avx2(const PointSet<S>& set, const SurfaceModel<S>& model,
+__attribute__((target("avx2,fma"), flatten)) bool wide_algebraic_avx2(const PointSet<S>& set, const SurfaceModel<S>& model,
                                                                 const ModelState<S>& state, const Vec3<S>& n0,
                                                                 NormalEquations<S, 6>& ne) {
   return wide_algebraic_body<S, 32 / static_cast<int>(sizeof(S)), kCostOnly>(set, model, state, n0, ne);
