@@ -223,6 +223,14 @@ CPATCH_FLATTEN bool evaluate_algebraic_kernel(const PointSet<S>& set, const Surf
 
 }  // namespace detail
 
+namespace detail {
+/// Whether an evaluation at `level` runs the wide kernels: one rule for the
+/// full and the cost-only evaluation, whose costs must stay bit-identical.
+inline bool runs_wide_kernel(SimdLevel level, SurfaceType type, RobustLoss loss) {
+  return level != SimdLevel::kBaseline && is_paraboloid(type) && loss == RobustLoss::kNone;
+}
+}  // namespace detail
+
 /// `level`: the instruction set of the common case (a paraboloid, P = 6,
 /// no robust loss, no jacobian_out), which runs the wide kernels of
 /// wide_algebraic_kernel.hpp at kAvx2 and kAvx512; everything else runs
@@ -234,7 +242,7 @@ bool evaluate_algebraic(const PointSet<S>& set, const SurfaceModel<S>& model, co
   static_assert(P == 6 || P == 8, "6 parameters (apex on the normal line) or 8 (free apex)");
 #if CPATCH_WIDE_KERNELS
   if constexpr (P == 6) {
-    if (level != SimdLevel::kBaseline && is_paraboloid(model.type) && loss == RobustLoss::kNone && !jacobian_out) {
+    if (!jacobian_out && detail::runs_wide_kernel(level, model.type, loss)) {
       return detail::wide_algebraic<S, false>(level, set, model, state, n0, ne);
     }
   }
@@ -258,7 +266,7 @@ bool evaluate_algebraic_cost(const PointSet<S>& set, const SurfaceModel<S>& mode
   NormalEquations<S, 6> ne;  // only .cost is written
   const Vec3<S> unused = Vec3<S>::UnitZ();
 #if CPATCH_WIDE_KERNELS
-  if (level != SimdLevel::kBaseline && is_paraboloid(model.type) && loss == RobustLoss::kNone) {
+  if (detail::runs_wide_kernel(level, model.type, loss)) {
     const bool ok = detail::wide_algebraic<S, true>(level, set, model, state, unused, ne);
     cost = ne.cost;
     return ok;
