@@ -1,6 +1,9 @@
 #include "cpatch/fit/patch_fitter.hpp"
 
+#include <cstdint>
 #include <limits>
+#include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -223,6 +226,7 @@ TEST(FitPatchBadInput, InvalidOptionsNameTheField) {
       {[](FitOptions& o) { o.initial_lambda = 0; }, "initial_lambda"},
       {[](FitOptions& o) { o.lambda_factor = 1; }, "lambda_factor"},
       {[](FitOptions& o) { o.viewpoint.x() = std::nan(""); }, "viewpoint"},
+      {[](FitOptions& o) { o.max_curvature_ratio = 0; }, "max_curvature_ratio"},
       {[](FitOptions& o) { o.bound_type = BoundType::kConvexQuad; }, "quad"},
   };
   for (const auto& c : cases) {
@@ -241,6 +245,56 @@ TEST(FitPatchBadInput, ForcedTypeThatDoesNotFit) {
   const auto r = fit(grid_samples(saddle, 6), o);
   EXPECT_EQ(r.status, FitStatus::kDegenerate);
   EXPECT_NE(r.message.find("elliptic"), std::string::npos) << r.message;
+}
+
+/// 120 points of a 3 cm disk on the paraboloid z = 1 + 10 (x^2 + y^2)
+/// (k = 20 1/m) with Gaussian noise of `sigma` along z.
+std::vector<Vec3d> noisy_bowl(double sigma, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::normal_distribution<double> noise(0, sigma);
+  std::vector<Vec3d> pts;
+  while (pts.size() < 120) {
+    const double x = 0.03 * u(rng), y = 0.03 * u(rng);
+    if (x * x + y * y <= 0.03 * 0.03) pts.emplace_back(x, y, 1.0 + 10 * (x * x + y * y) + noise(rng));
+  }
+  return pts;
+}
+
+TEST(FitPatchBadInput, NoiseTooLargeForThePatchEndsDegenerateNotAsANeedle) {
+  // Noise of half the patch radius, unit weights: the algebraic cost falls
+  // toward infinite curvature (each residual tends to the distance from
+  // the axis over 2, below the noise). The fit used to end at |k| ~ 1e15 1/m.
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const auto r = fit(noisy_bowl(0.015, seed));
+    EXPECT_EQ(r.status, FitStatus::kDegenerate) << "seed " << seed << ": k = " << r.patch.surface().ky();
+    EXPECT_NE(r.message.find("max_curvature_ratio"), std::string::npos) << r.message;
+  }
+  // The same patch with 2 mm of noise is determined, and fits near k = 20.
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const auto r = fit(noisy_bowl(0.002, seed));
+    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_NEAR(std::abs(r.patch.surface().kx()), 20, 4) << "seed " << seed;
+    EXPECT_NEAR(std::abs(r.patch.surface().ky()), 20, 4) << "seed " << seed;
+  }
+}
+
+TEST(FitPatch, StronglyCurvedPatchesAreWithinTheCurvatureLimit) {
+  // |k| r = 3.5 (a 1.3 cm tube under a 4 cm patch, 6 cm deep at the
+  // edge) is recovered (the quadric start is far off at such depths, and
+  // LM stops at the function tolerance 1e-3 of k short of exact); the limit
+  // (|k| r = 10 by default) stops only needles.
+  const Patchd tube = posed(Surface<double>::cylindric_paraboloid(75), Bound<double>::rectangle(0.04, 0.04));
+  FitOptions o;
+  o.bound_type = BoundType::kRectangle;
+  const auto r = fit(grid_samples(tube, 9), o);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_NEAR(r.patch.surface().ky(), 75, 0.075);
+  // A limit below the patch's own curvature refuses it, with the reason.
+  o.max_curvature_ratio = 1;
+  const auto capped = fit(grid_samples(tube, 9), o);
+  EXPECT_EQ(capped.status, FitStatus::kDegenerate);
+  EXPECT_NE(capped.message.find("curvature runs to the limit"), std::string::npos) << capped.message;
 }
 
 TEST(FitPatchBadInput, SubsamplesToMaxPoints) {

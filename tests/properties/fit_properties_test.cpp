@@ -73,13 +73,6 @@ void expect_same_patch(const FitResult<double>& a, const FitResult<double>& b) {
   EXPECT_EQ(a.points_used, b.points_used);
 }
 
-/// A curvature radius below 1 % of the patch radius: nothing these tests
-/// sample (|k| <= 25 1/m, r >= 3 cm) comes near it.
-bool ran_away(const FitResult<double>& r) {
-  const Surface<double>& s = r.patch.surface();
-  return std::max(std::abs(s.kx()), std::abs(s.ky())) * r.patch.bound().equivalent_radius() > 100;
-}
-
 FitResult<double> fit(const std::vector<Vec3d>& pts, const FitOptions& o) {
   FitWorkspace<double> ws;
   return fit_patch<double, double>(pts, Span<const Mat3d>{}, o, ws);
@@ -92,7 +85,7 @@ TEST_P(FitProperty, InvariantUnderRigidMotions) {
   FitOptions o;
   o.centre = GetParam();
   o.function_tolerance = 1e-12;  // converge fully: both fits then sit at the same minimum
-  int runaways = 0;
+  int undetermined = 0;
   for (int c = 0; c < kCases; ++c) {
     SCOPED_TRACE("case " + std::to_string(c));
     const Patchd patch = random_patch(rng);
@@ -106,21 +99,23 @@ TEST_P(FitProperty, InvariantUnderRigidMotions) {
     om.viewpoint = T * o.viewpoint;  // the viewpoint moves with the points
     const FitResult<double> a = fit(pts, o);
     const FitResult<double> b = fit(moved, om);
-    ASSERT_TRUE(a.ok() && b.ok()) << a.message << " / " << b.message;
-    // A fit that runs away to absurd curvatures (case 2 here: |k| ~ 1e15
-    // 1/m for a patch of k ~ 20, in both frames and at every SIMD level)
-    // has no minimum to compare: which way the type decision then goes
-    // depends on the last bits. Such cases are counted, not compared; the
-    // runaway itself is a defect of the unit-weight fit, still open.
-    if (ran_away(a) || ran_away(b)) {
-      ++runaways;
+    // Kinect noise at up to 2 m is a quarter of a 3 cm patch's radius: with
+    // unit weights some of these patches are not determined (the cost falls
+    // toward infinite curvature; 7 of 40 on the normal line, 15 of 40 with
+    // the free centre's two more degrees of freedom). Both frames must
+    // then say so.
+    if (!a.ok()) {
+      EXPECT_EQ(a.status, FitStatus::kDegenerate) << a.message;
+      EXPECT_EQ(b.status, a.status) << b.message;
+      ++undetermined;
       continue;
     }
+    ASSERT_TRUE(b.ok()) << b.message;
     FitResult<double> a_moved = a;
     a_moved.patch = a.patch.transformed(T);
     expect_same_patch(a_moved, b);
   }
-  EXPECT_LE(runaways, 1);
+  EXPECT_LE(undetermined, kCases / 2);  // most cases are compared
 }
 
 TEST_P(FitProperty, InvariantUnderPermutations) {
@@ -128,6 +123,7 @@ TEST_P(FitProperty, InvariantUnderPermutations) {
   FitOptions o;
   o.centre = GetParam();
   o.function_tolerance = 1e-12;
+  int undetermined = 0;
   for (int c = 0; c < kCases; ++c) {
     SCOPED_TRACE("case " + std::to_string(c));
     // At most max_points points: more are subsampled with a fixed stride,
@@ -135,8 +131,17 @@ TEST_P(FitProperty, InvariantUnderPermutations) {
     const std::vector<Vec3d> pts = noisy_samples(random_patch(rng), o.max_points, 2000 + c).points;
     std::vector<Vec3d> shuffled = pts;
     std::shuffle(shuffled.begin(), shuffled.end(), rng);
-    expect_same_patch(fit(pts, o), fit(shuffled, o));
+    const FitResult<double> a = fit(pts, o);
+    const FitResult<double> b = fit(shuffled, o);
+    if (!a.ok()) {  // not determined (see above): in every order
+      EXPECT_EQ(a.status, FitStatus::kDegenerate) << a.message;
+      EXPECT_EQ(b.status, a.status) << b.message;
+      ++undetermined;
+      continue;
+    }
+    expect_same_patch(a, b);
   }
+  EXPECT_LE(undetermined, kCases / 2);
 }
 
 INSTANTIATE_TEST_SUITE_P(CentreModes, FitProperty, ::testing::Values(CentreMode::kOnNormalLine, CentreMode::kFree),

@@ -74,6 +74,16 @@ struct FitOptions {
   /// "curved". 0 turns the statistical test off. Needs compute_covariance.
   double type_significance = 2.0;
 
+  /// The fit keeps |k| r <= max_curvature_ratio for both curvatures, with r
+  /// the patch radius the points span: a curvature radius below a tenth of
+  /// the patch is a needle, not a patch these points describe. The
+  /// algebraic cost has such a limit: as |k| grows each point's residual
+  /// tends to its distance from the axis over 2, which undercuts the true
+  /// minimum once the noise nears a quarter of the patch radius. A fit that
+  /// runs into the limit ends kDegenerate. (Validation's curvature limit,
+  /// ValidationOptions::max_curvature_factor, is far tighter.) > 0.
+  double max_curvature_ratio = 10.0;
+
   /// Fraction of a Gaussian the fitted boundary contains, in (0, 1).
   double bound_containment = 0.95;
 
@@ -113,6 +123,8 @@ struct FitOptions {
     if (!(type_tolerance >= 0 && type_tolerance <= 1)) return fail("type_tolerance", type_tolerance, "in [0, 1]");
     if (!(type_significance >= 0 && std::isfinite(type_significance)))
       return fail("type_significance", type_significance, ">= 0");
+    if (!(std::isfinite(max_curvature_ratio) && max_curvature_ratio > 0))
+      return fail("max_curvature_ratio", max_curvature_ratio, "> 0");
     if (!(bound_containment > 0 && bound_containment < 1))
       return fail("bound_containment", bound_containment, "in (0, 1)");
     if (min_points < 6) return fail("min_points", min_points, ">= 6");

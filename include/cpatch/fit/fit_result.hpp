@@ -15,7 +15,8 @@ enum class FitStatus {
   kConverged,         ///< a tolerance was met
   kMaxIterations,     ///< stopped at FitOptions::max_iterations; the patch is the best found
   kTooFewPoints,      ///< fewer finite points than FitOptions::min_points
-  kDegenerate,        ///< points identical or collinear: no surface is determined
+  kDegenerate,        ///< no surface is determined: points identical or collinear, or the curvature runs away
+                      ///< (FitOptions::max_curvature_ratio)
   kNonFiniteInput,    ///< no point with finite coordinates and covariance
   kInvalidOptions,    ///< FitOptions::validate failed; message says which field
   kNumericalFailure,  ///< the solve broke down (non-finite cost or singular system at the start)

@@ -14,13 +14,17 @@
 ///   bool evaluate_cost(const State&, Scalar& cost);
 ///   // The state moved by a parameter step.
 ///   State retract(const State&, const Eigen::Matrix<Scalar, P, 1>& step) const;
+///   // Whether a state lies where the model means something.
+///   bool admissible(const State&) const;
 ///   // Which parameters move, and the scale each step is compared with.
 ///   const std::array<bool, P>& free() const;
 ///   Eigen::Matrix<Scalar, P, 1> step_scale() const;
 /// };
 /// ```
 /// Damping is Marquardt's: (J^T J + lambda diag(J^T J)) step = -J^T r. A
-/// step is accepted when it lowers the cost; lambda shrinks by `factor` on
+/// step is accepted when it lowers the cost and stays admissible (a step
+/// out of the admissible region is rejected like one that raises the
+/// cost, so the damping pulls it back); lambda shrinks by `factor` on
 /// success and grows on failure. It stops when the relative cost decrease,
 /// actual or predicted by the Gauss-Newton model, falls below the function
 /// tolerance, when every step is below the parameter tolerance relative to
@@ -152,7 +156,7 @@ LmSummary<typename Problem::Scalar> levenberg_marquardt(
     if (previous_predicted > S(0) && lambda <= S(1e-2) &&
         predicted * predicted <= S(0.1) * ftol * ne.cost * previous_predicted) {
       S trial_cost = S(0);
-      if (problem.evaluate_cost(trial, trial_cost) && trial_cost < ne.cost &&
+      if (problem.admissible(trial) && problem.evaluate_cost(trial, trial_cost) && trial_cost < ne.cost &&
           ne.cost - trial_cost >= S(0.5) * predicted) {
         state = trial;
         ne.cost = summary.final_cost = trial_cost;
@@ -161,7 +165,7 @@ LmSummary<typename Problem::Scalar> levenberg_marquardt(
       }
       // The model did not predict the step well: evaluate it fully below.
     }
-    const bool ok = problem.evaluate(trial, trial_ne);
+    const bool ok = problem.admissible(trial) && problem.evaluate(trial, trial_ne);
     if (ok && trial_ne.cost < ne.cost) {
       const S decrease = (ne.cost - trial_ne.cost) / ne.cost;
       state = trial;

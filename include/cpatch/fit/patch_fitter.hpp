@@ -22,6 +22,7 @@
 /// Determinism: the result depends only on the inputs and options.
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <optional>
 #include <string>
@@ -102,6 +103,14 @@ class ParaboloidProblem {
   }
 
   const std::array<bool, P>& free() const { return free_; }
+
+  /// Both curvatures within FitOptions::max_curvature_ratio over the patch
+  /// radius (NaN curvatures are not admissible).
+  bool admissible(const State& s) const {
+    if (!std::isfinite(radius_)) return true;  // no scale (coordinates overflowed): later stages report it
+    const S limit = S(options_.max_curvature_ratio) / radius_;
+    return std::abs(s.k.x()) <= limit && std::abs(s.k.y()) <= limit;
+  }
 
   /// Curvatures are compared with 1/r, rotations with 1 rad, the apex with r.
   Eigen::Matrix<S, P, 1> step_scale() const {
@@ -252,6 +261,30 @@ bool curvatures_fit_type(SurfaceType type, S kx, S ky) {
   }
 }
 
+/// Whether LM ended toward the curvature limit (half of it or more; no
+/// patch that validation could accept comes near): the cost then falls
+/// toward a needle and the points do not determine a curved patch.
+template <typename S>
+bool ran_toward_curvature_limit(const ModelState<S>& s, S radius, const FitOptions& o) {
+  if (!std::isfinite(radius)) return false;  // as in ParaboloidProblem::admissible
+  const S half_limit = S(0.5 * o.max_curvature_ratio) / radius;
+  return !(std::abs(s.k.x()) < half_limit && std::abs(s.k.y()) < half_limit);
+}
+
+template <typename S>
+FitResult<S> curvature_runaway(const ModelState<S>& s, S radius, const FitOptions& o, int used, int skipped,
+                               int iterations) {
+  const double kr = double(std::max(std::abs(s.k.x()), std::abs(s.k.y())) * radius);
+  char text[256];
+  std::snprintf(text, sizeof text,
+                "the curvature runs to the limit: |k| r = %.3g for r = %.3g mm (FitOptions.max_curvature_ratio = "
+                "%.3g); the points do not determine a curved patch (noise too large for its size?)",
+                kr, 1000.0 * double(radius), o.max_curvature_ratio);
+  FitResult<S> r = failure<S>(FitStatus::kDegenerate, text, used, skipped);
+  r.iterations = iterations;
+  return r;
+}
+
 template <typename S, int P>
 FitResult<S> fit_gathered(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, const FitOptions& o, int skipped);
 
@@ -386,6 +419,7 @@ FitResult<S> fit_gathered(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, co
   }
   const S initial_cost = summary.initial_cost;
   int iterations = summary.iterations;
+  if (ran_toward_curvature_limit(state, radius, o)) return curvature_runaway(state, radius, o, n, skipped, iterations);
   swap_to_canonical(state, cov);
 
   if (automatic) {
@@ -414,6 +448,9 @@ FitResult<S> fit_gathered(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, co
                           skipped);
       }
       iterations += summary.iterations;
+      if (ran_toward_curvature_limit(state, radius, o)) {
+        return curvature_runaway(state, radius, o, n, skipped, iterations);
+      }
     }
   }
   if (!curvatures_fit_type(type, state.k.x(), state.k.y())) {
