@@ -55,6 +55,19 @@ struct FitWorkspace {
 
 namespace detail {
 
+/// |k| allowed for a patch of `radius` at `ratio` = |k| r. Without a finite
+/// radius there is no scale (coordinates overflowed): no limit, and later
+/// stages report the overflow.
+template <typename S>
+S curvature_limit(S radius, double ratio) {
+  return std::isfinite(radius) ? S(ratio) / radius : std::numeric_limits<S>::infinity();
+}
+
+template <typename S>
+bool curvatures_within(const ModelState<S>& s, S limit) {
+  return std::abs(s.k.x()) <= limit && std::abs(s.k.y()) <= limit;
+}
+
 /// The paraboloid fit as a problem for levenberg_marquardt().
 template <typename S, int P>
 class ParaboloidProblem {
@@ -106,11 +119,7 @@ class ParaboloidProblem {
 
   /// Both curvatures within FitOptions::max_curvature_ratio over the patch
   /// radius (NaN curvatures are not admissible).
-  bool admissible(const State& s) const {
-    if (!std::isfinite(radius_)) return true;  // no scale (coordinates overflowed): later stages report it
-    const S limit = S(options_.max_curvature_ratio) / radius_;
-    return std::abs(s.k.x()) <= limit && std::abs(s.k.y()) <= limit;
-  }
+  bool admissible(const State& s) const { return curvatures_within(s, curvature_limit_); }
 
   /// Curvatures are compared with 1/r, rotations with 1 rad, the apex with r.
   Eigen::Matrix<S, P, 1> step_scale() const {
@@ -178,6 +187,7 @@ class ParaboloidProblem {
   S radius_;
   std::array<bool, P> free_{};
   SimdLevel level_ = simd_level();  // read once: every evaluation of one solve runs the same kernel
+  S curvature_limit_ = curvature_limit(radius_, options_.max_curvature_ratio);
 
  public:
   /// When set, evaluate() also stores the weighted Jacobian rows (tests).
@@ -266,9 +276,7 @@ bool curvatures_fit_type(SurfaceType type, S kx, S ky) {
 /// toward a needle and the points do not determine a curved patch.
 template <typename S>
 bool ran_toward_curvature_limit(const ModelState<S>& s, S radius, const FitOptions& o) {
-  if (!std::isfinite(radius)) return false;  // as in ParaboloidProblem::admissible
-  const S half_limit = S(0.5 * o.max_curvature_ratio) / radius;
-  return !(std::abs(s.k.x()) < half_limit && std::abs(s.k.y()) < half_limit);
+  return !curvatures_within(s, curvature_limit(radius, 0.5 * o.max_curvature_ratio));
 }
 
 template <typename S>
