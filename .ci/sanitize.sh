@@ -57,9 +57,18 @@ configure() {  # configure <dir> <args...>: quiet unless it fails
 
 echo "== sanitize: g++ ASan+UBSan unit tests and fuzz replay (build-sanitize)"
 configure build-sanitize "${common[@]}" -DCPATCH_BUILD_TESTS=ON
-timed "build (build-sanitize)" cmake --build build-sanitize -j"$jobs"
-timed "unit tests and fuzz replay (build-sanitize)" \
-  ctest --test-dir build-sanitize --output-on-failure -j"$jobs" -L "unit|fuzz" -LE "fuzz-long|load"
+# Two rounds, the core first: when CI's time budget (.ci/run) stops this job,
+# what it stopped in is the pipeline's higher layers, not the fitter, the
+# parsers and the detectors, whose inputs come from outside.
+core_targets=(core_test sensor_test fit_test validate_test properties_test cloud_test
+              detect_test detect_mosd_test fuzz_regression_test pcd_regression_test "${fuzz_targets[@]}")
+core_labels='^(core|sensor|fit|validate|properties|cloud|detect|fuzz)$'
+timed "build of the core tests (build-sanitize)" cmake --build build-sanitize -j"$jobs" --target "${core_targets[@]}"
+timed "core tests and fuzz replay (build-sanitize)" \
+  ctest --test-dir build-sanitize --output-on-failure -j"$jobs" -L "$core_labels" -LE "fuzz-long|load"
+timed "build of the other tests (build-sanitize)" cmake --build build-sanitize -j"$jobs"
+timed "other unit tests (build-sanitize)" \
+  ctest --test-dir build-sanitize --output-on-failure -j"$jobs" -L unit -LE "$core_labels|fuzz-long|load"
 
 if [ "${CPATCH_SANITIZE_LIBFUZZER:-1}" = 0 ]; then
   echo "== sanitize: libFuzzer runs skipped (CPATCH_SANITIZE_LIBFUZZER=0)"

@@ -6,24 +6,13 @@
 namespace cpatch {
 namespace {
 
-const SensorModel& kinect() {
-  static const SensorModel m = DisparityRangeError::kinect();
-  return m;
-}
-
-// The reference: ellipse-bounded elliptic paraboloid, radius 4 cm,
-// Kinect covariance weights at about 1 m; 64 different noisy neighbourhoods
-// cycled so the branch predictor cannot learn one.
-std::vector<testing::PatchSamples> neighbourhoods(int n) {
-  std::vector<testing::PatchSamples> v;
-  for (int i = 0; i < 64; ++i) v.push_back(testing::sample_patch(testing::reference_patch(), n, 100 + i, &kinect()));
-  return v;
-}
-
+// The reference data (testing::reference_neighbourhoods): an
+// ellipse-bounded elliptic paraboloid of radius 4 cm with Kinect covariance
+// weights at about 1 m, 64 noisy neighbourhoods.
 template <typename S>
 void BM_Fit(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const auto data = neighbourhoods(n);
+  const auto data = testing::reference_neighbourhoods(n);
   std::vector<std::vector<Vec3<S>>> pts(data.size());
   std::vector<std::vector<Mat3<S>>> cov(data.size());
   for (std::size_t i = 0; i < data.size(); ++i) {

@@ -1,6 +1,6 @@
 // Peers of BM_Fit through Ceres, in the same binary: the same 64 noisy
-// neighbourhoods (fit_benchmark.cpp's: the reference patch, Kinect noise,
-// seeds 100..163), the same covariance weights, the same FitOptions.
+// neighbourhoods (testing::reference_neighbourhoods), the same covariance
+// weights, the same FitOptions.
 //
 // Every peer's timed loop includes the whole fit from the raw points, as
 // BM_Fit's does: gathering, the weighted plane and the quadric start
@@ -30,17 +30,15 @@
 namespace cpatch {
 namespace {
 
-struct Neighbourhoods {
+/// The reference neighbourhoods as plain arrays.
+struct CeresPeerData {
   std::vector<std::vector<Vec3d>> points;
   std::vector<std::vector<Mat3d>> covariances;
 };
 
-/// fit_benchmark.cpp's data, built the same way.
-Neighbourhoods neighbourhoods(int n) {
-  const SensorModel kinect = DisparityRangeError::kinect();
-  Neighbourhoods d;
-  for (int i = 0; i < 64; ++i) {
-    auto s = testing::sample_patch(testing::reference_patch(), n, 100 + i, &kinect);
+CeresPeerData ceres_peer_data(int n) {
+  CeresPeerData d;
+  for (auto& s : testing::reference_neighbourhoods(n)) {
     d.points.push_back(std::move(s.points));
     d.covariances.push_back(std::move(s.covariances));
   }
@@ -50,7 +48,7 @@ Neighbourhoods neighbourhoods(int n) {
 /// Skips the benchmark unless `peer` and the fast path agree on the first
 /// neighbourhood (both minimise the same cost; with the default tolerances
 /// they stop within a small fraction of sigma_k ~ 3 1/m of each other).
-bool agrees_with_fast_path(benchmark::State& state, const Neighbourhoods& d, const FitResult<double>& peer) {
+bool agrees_with_fast_path(benchmark::State& state, const CeresPeerData& d, const FitResult<double>& peer) {
   FitWorkspace<double> ws;
   const auto fast = fit_patch<double, double>(Span<const Vec3d>(d.points[0]), Span<const Mat3d>(d.covariances[0]),
                                               FitOptions{}, ws);
@@ -64,7 +62,7 @@ bool agrees_with_fast_path(benchmark::State& state, const Neighbourhoods& d, con
 
 void BM_Fit_CeresProblem(benchmark::State& state, ceres::LinearSolverType solver) {
   const int n = static_cast<int>(state.range(0));
-  const Neighbourhoods d = neighbourhoods(n);
+  const CeresPeerData d = ceres_peer_data(n);
   const FitOptions o;
   CeresFitOptions c;
   c.linear_solver = solver;
@@ -143,7 +141,7 @@ class TinyFitter {
 
 void BM_Fit_TinySolver(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const Neighbourhoods d = neighbourhoods(n);
+  const CeresPeerData d = ceres_peer_data(n);
   TinyFitter fitter(n);
   if (!agrees_with_fast_path(state, d, fitter.fit(d.points[0], d.covariances[0]))) return;
   std::size_t i = 0, iterations = 0;

@@ -31,12 +31,10 @@ struct PclNeighbourhoods {
   std::vector<pcl::index_t> query;  ///< the point nearest the centroid: the MLS query point
 };
 
-/// fit_benchmark.cpp's data (reference patch, Kinect noise, seeds 100..163).
+/// The reference neighbourhoods as PCL clouds.
 PclNeighbourhoods pcl_neighbourhoods(int n) {
-  const SensorModel kinect = DisparityRangeError::kinect();
   PclNeighbourhoods d;
-  for (int i = 0; i < 64; ++i) {
-    const auto s = testing::sample_patch(testing::reference_patch(), n, 100 + i, &kinect);
+  for (const auto& s : testing::reference_neighbourhoods(n)) {
     pcl::PointCloud<pcl::PointXYZ> cloud;
     Vec3d mean = Vec3d::Zero();
     for (const Vec3d& p : s.points) {

@@ -11,21 +11,20 @@
 namespace cpatch {
 namespace {
 
-struct Neighbourhoods {
+/// The reference neighbourhoods and the patch fitted to each.
+struct FittedNeighbourhoods {
   std::vector<testing::PatchSamples> samples;
   std::vector<Patchd> fitted;
 };
 
-const Neighbourhoods& neighbourhoods(int n) {
-  static std::map<int, Neighbourhoods> cache;
+const FittedNeighbourhoods& fitted_neighbourhoods(int n) {
+  static std::map<int, FittedNeighbourhoods> cache;
   auto it = cache.find(n);
   if (it != cache.end()) return it->second;
-  const SensorModel kinect = DisparityRangeError::kinect();
-  Neighbourhoods nb;
+  FittedNeighbourhoods nb;
+  nb.samples = testing::reference_neighbourhoods(n);
   FitWorkspace<double> ws;
-  for (int i = 0; i < 64; ++i) {
-    nb.samples.push_back(testing::sample_patch(testing::reference_patch(), n, 100 + i, &kinect));
-    const auto& s = nb.samples.back();
+  for (const auto& s : nb.samples) {
     nb.fitted.push_back(
         fit_patch<double, double>(Span<const Vec3d>(s.points), Span<const Mat3d>(s.covariances), FitOptions{}, ws).patch);
   }
@@ -33,7 +32,7 @@ const Neighbourhoods& neighbourhoods(int n) {
 }
 
 void BM_FitValidate(benchmark::State& state) {
-  const auto& nb = neighbourhoods(static_cast<int>(state.range(0)));
+  const auto& nb = fitted_neighbourhoods(static_cast<int>(state.range(0)));
   FitWorkspace<double> ws;
   const FitOptions fo;
   const ValidationOptions vo;
@@ -49,7 +48,7 @@ void BM_FitValidate(benchmark::State& state) {
 BENCHMARK(BM_FitValidate)->Arg(20)->Arg(50)->Arg(100)->Arg(200);
 
 void BM_Residual(benchmark::State& state) {
-  const auto& nb = neighbourhoods(static_cast<int>(state.range(0)));
+  const auto& nb = fitted_neighbourhoods(static_cast<int>(state.range(0)));
   std::size_t i = 0;
   for (auto _ : state) {
     benchmark::DoNotOptimize(surface_residual(nb.fitted[i], Span<const Vec3d>(nb.samples[i].points)));
@@ -59,7 +58,7 @@ void BM_Residual(benchmark::State& state) {
 BENCHMARK(BM_Residual)->Arg(50);
 
 void BM_Coverage(benchmark::State& state) {
-  const auto& nb = neighbourhoods(static_cast<int>(state.range(0)));
+  const auto& nb = fitted_neighbourhoods(static_cast<int>(state.range(0)));
   const ValidationOptions vo;
   std::size_t i = 0;
   for (auto _ : state) {

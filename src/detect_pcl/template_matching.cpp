@@ -20,19 +20,26 @@
 
 namespace cpatch {
 
+namespace detail {
+
+/// Downsampled cloud with normals (toward `viewpoint`) and FPFH features.
+/// In detail, not the anonymous namespace: TemplateDatabaseImpl, which the
+/// public header names, holds them.
+struct DescribedTemplateView {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud{new pcl::PointCloud<pcl::PointXYZ>};
+  pcl::PointCloud<pcl::FPFHSignature33>::Ptr features{new pcl::PointCloud<pcl::FPFHSignature33>};
+  pcl::PointCloud<pcl::PointXYZ>::Ptr sample{new pcl::PointCloud<pcl::PointXYZ>};  ///< at most max_sac_points of `cloud`, evenly strided
+  pcl::PointCloud<pcl::FPFHSignature33>::Ptr sample_features{new pcl::PointCloud<pcl::FPFHSignature33>};
+};
+
+}  // namespace detail
+
 namespace {
 
 using Cloud = pcl::PointCloud<pcl::PointXYZ>;
 using Normals = pcl::PointCloud<pcl::Normal>;
 using Features = pcl::PointCloud<pcl::FPFHSignature33>;
-
-/// Downsampled cloud with normals (toward `viewpoint`) and FPFH features.
-struct Described {
-  Cloud::Ptr cloud{new Cloud};
-  Features::Ptr features{new Features};
-  Cloud::Ptr sample{new Cloud};            ///< at most max_sac_points of `cloud`, evenly strided
-  Features::Ptr sample_features{new Features};
-};
+using Described = detail::DescribedTemplateView;
 
 /// SAC-IA scores every hypothesis by a nearest-neighbour search per source
 /// point, so its cost grows with the template's size: it sees an even
@@ -120,7 +127,7 @@ namespace detail {
 struct TemplateDatabaseImpl {
   TemplateMatchingOptions options;
   std::vector<std::string> objects;
-  std::vector<Described> views;
+  std::vector<DescribedTemplateView> views;
 };
 }  // namespace detail
 

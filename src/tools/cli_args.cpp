@@ -74,6 +74,18 @@ int ArgParser::get_int(const std::string& name, int min, int max) const {
   return static_cast<int>(v);
 }
 
+std::uint64_t ArgParser::get_uint64(const std::string& name) const {
+  const std::string text = get(name);
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+  // strtoull accepts a sign and wraps "-1" around: refuse both.
+  if (text.empty() || text[0] == '-' || text[0] == '+' || *end != '\0' || errno != 0) {
+    throw UsageError("option --" + name + " expects a non-negative integer, got '" + text + "'");
+  }
+  return static_cast<std::uint64_t>(v);
+}
+
 std::vector<double> ArgParser::get_doubles(const std::string& name, std::size_t count) const {
   std::vector<double> out;
   std::stringstream ss(get(name));

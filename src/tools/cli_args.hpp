@@ -3,6 +3,7 @@
 // option is declared, unknown options and bad values are errors with one
 // clear line, and --help prints the declared options.
 
+#include <cstdint>
 #include <cstdio>
 #include <map>
 #include <optional>
@@ -44,6 +45,8 @@ class ArgParser {
   /// A declared numeric option; UsageError names the option, the value and the range.
   double get_double(const std::string& name, double min, double max) const;
   int get_int(const std::string& name, int min, int max) const;
+  /// A declared non-negative integer option of the full 64-bit range (seeds).
+  std::uint64_t get_uint64(const std::string& name) const;
   /// A comma-separated list of exactly `count` numbers.
   std::vector<double> get_doubles(const std::string& name, std::size_t count) const;
 

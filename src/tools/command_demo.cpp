@@ -1,8 +1,6 @@
 // `cpatch demo`: the whole valve task on a built-in simulated plant wall,
 // with its outputs in one folder and a short summary against the ground truth.
-#include <cerrno>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -17,15 +15,6 @@
 
 namespace cpatch::tools {
 namespace {
-
-std::uint64_t parse_seed(const std::string& text) {
-  char* end = nullptr;
-  errno = 0;
-  const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
-  if (text.empty() || text[0] == '-' || text[0] == '+' || *end != '\0' || errno != 0)
-    throw UsageError("option --seed expects a non-negative integer, got '" + text + "'");
-  return static_cast<std::uint64_t>(v);
-}
 
 /// The demo's scene: a plant wall, the sensor 1.5 m away, the robot in front of valve 0.
 ValveScenario demo_scenario(std::uint64_t seed) {
@@ -90,7 +79,7 @@ int run_demo(int argc, char** argv) {
       .option("seed", "N", "seed of the plant-wall scene and of the sensor noise", "1");
   declare_valve_task_options(args, /*with_robot=*/false);
   if (!args.parse(argc, argv)) return 0;
-  const std::uint64_t seed = parse_seed(args.get("seed"));
+  const std::uint64_t seed = args.get_uint64("seed");
   const ValveTaskOptions options = task_options_from_args(args);
   namespace fs = std::filesystem;
   const fs::path dir(args.get("out"));
@@ -124,7 +113,7 @@ int run_demo(int argc, char** argv) {
   return 0;
 }
 
-const RegisterCommand kRegistered{"demo", "run the valve task on a built-in simulated plant wall (no arguments needed)",
+const RegisterCommand kDemoCommand{"demo", "run the valve task on a built-in simulated plant wall (no arguments needed)",
                                   &run_demo};
 
 }  // namespace

@@ -142,7 +142,7 @@ int run_evaluate(int argc, char** argv) {
   return 0;
 }
 
-const RegisterCommand kRegistered{"evaluate", "score a segmentation method against ground-truth labels (mOSD)",
+const RegisterCommand kEvaluateCommand{"evaluate", "score a segmentation method against ground-truth labels (mOSD)",
                                   &run_evaluate};
 
 }  // namespace

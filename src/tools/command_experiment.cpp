@@ -231,7 +231,7 @@ int run_experiment(int argc, char** argv) {
   return 0;
 }
 
-const RegisterCommand kRegistered{"experiment", "the paper's valve experiment (Table 1) in simulation: baseline vs patches",
+const RegisterCommand kExperimentCommand{"experiment", "the paper's valve experiment (Table 1) in simulation: baseline vs patches",
                                   &run_experiment};
 
 }  // namespace

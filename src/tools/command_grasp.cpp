@@ -98,7 +98,7 @@ int run_grasp(int argc, char** argv) {
   return 0;
 }
 
-const RegisterCommand kRegistered{"grasp", "one grasp per object on a table (Method III, patches, refinement)",
+const RegisterCommand kGraspCommand{"grasp", "one grasp per object on a table (Method III, patches, refinement)",
                                   &run_grasp};
 
 }  // namespace

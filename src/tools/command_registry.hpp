@@ -22,7 +22,9 @@ inline std::map<std::string, Command>& command_registry() {
   return registry;
 }
 
-/// `static const RegisterCommand kRegistered{"name", "summary", &run_name};`
+/// `const RegisterCommand kNameCommand{"name", "summary", &run_name};` in an
+/// anonymous namespace; the variable names differ so that a unity build
+/// (one translation unit per target) still compiles.
 struct RegisterCommand {
   RegisterCommand(const char* name, const char* summary, CommandMain run) {
     command_registry()[name] = Command{summary, run};

@@ -1,6 +1,5 @@
 // `cpatch render`: ray-casts a simulated scene into an organized PCD file and
 // writes its ground truth (sensor pose, objects, valves) as JSON beside it.
-#include <cerrno>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -37,16 +36,6 @@ struct RenderJob {
   std::uint64_t render_seed = 1;
   std::optional<sim::ExperimentFrame> frame;
 };
-
-std::uint64_t parse_seed(const std::string& text) {
-  char* end = nullptr;
-  errno = 0;
-  const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
-  if (text.empty() || text[0] == '-' || text[0] == '+' || *end != '\0' || errno != 0) {
-    throw UsageError("option --seed expects a non-negative integer, got '" + text + "'");
-  }
-  return static_cast<std::uint64_t>(v);
-}
 
 int parse_experiment_index(const std::string& scene, int frames) {
   const std::string digits = scene.substr(std::string("experiment:").size());
@@ -224,7 +213,7 @@ int run_render(int argc, char** argv) {
   if (!args.parse(argc, argv)) return 0;
   RenderJob job;
   job.scene_name = args.get("scene");
-  job.seed = parse_seed(args.get("seed"));
+  job.seed = args.get_uint64("seed");
   job.noise_name = args.has("noise") ? args.get("noise") : (job.scene_name == "plant" ? "harsh" : "kinect");
   sim::RenderOptions ro;
   ro.noise = noise_model(job.noise_name);
@@ -252,7 +241,7 @@ int run_render(int argc, char** argv) {
   return 0;
 }
 
-const RegisterCommand kRegistered{"render", "render a simulated scene to PCD plus ground-truth JSON", &run_render};
+const RegisterCommand kRenderCommand{"render", "render a simulated scene to PCD plus ground-truth JSON", &run_render};
 
 }  // namespace
 }  // namespace cpatch::tools

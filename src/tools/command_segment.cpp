@@ -101,7 +101,7 @@ int run_segment(int argc, char** argv) {
   return 0;
 }
 
-const RegisterCommand kRegistered{"segment", "segment objects of an organized PCD frame into a label cloud", &run_segment};
+const RegisterCommand kSegmentCommand{"segment", "segment objects of an organized PCD frame into a label cloud", &run_segment};
 
 }  // namespace
 }  // namespace cpatch::tools

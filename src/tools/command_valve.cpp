@@ -60,7 +60,7 @@ int run_valve(int argc, char** argv) {
   return 0;
 }
 
-const RegisterCommand kRegistered{"valve", "find valves and one grasp per valve for an arm (paper Stages II-IV)",
+const RegisterCommand kValveCommand{"valve", "find valves and one grasp per valve for an arm (paper Stages II-IV)",
                                   &run_valve};
 
 }  // namespace

@@ -12,14 +12,10 @@
 
 #include "cpatch/ceres/ceres_patch_fitter.hpp"
 #include "support/synthetic_patch.hpp"
+#include "support/test_helpers.hpp"
 
 namespace cpatch {
 namespace {
-
-constexpr SurfaceType kAllTypes[] = {SurfaceType::kPlane,           SurfaceType::kEllipticParaboloid,
-                                     SurfaceType::kHyperbolicParaboloid, SurfaceType::kCylindricParaboloid,
-                                     SurfaceType::kCircularParaboloid,   SurfaceType::kSphere,
-                                     SurfaceType::kCircularCylinder};
 
 PointSet<double> kinect_points(int n, std::uint64_t seed) {
   const SensorModel kinect = DisparityRangeError::kinect();
@@ -115,13 +111,13 @@ double jacobian_mismatch(SurfaceType type, CentreMode mode) {
 // for cancellation in the weight-derivative terms without hiding a wrong
 // term, which would show at ~1e-2.
 TEST(CeresJacobian, KernelMatchesAutodiffOnTheNormalLine) {
-  for (SurfaceType type : kAllTypes) {
+  for (SurfaceType type : testing::kAllSurfaceTypes) {
     EXPECT_LT(jacobian_mismatch<6>(type, CentreMode::kOnNormalLine), 1e-10) << to_string(type);
   }
 }
 
 TEST(CeresJacobian, KernelMatchesAutodiffWithAFreeCentre) {
-  for (SurfaceType type : kAllTypes) {
+  for (SurfaceType type : testing::kAllSurfaceTypes) {
     EXPECT_LT(jacobian_mismatch<8>(type, CentreMode::kFree), 1e-10) << to_string(type);
   }
 }
@@ -181,7 +177,7 @@ void check_problem(SurfaceType type, CentreMode mode, RobustLoss loss) {
 
 TEST(CeresProblem, MatchesTheKernelForEveryModelAndLoss) {
   for (RobustLoss loss : {RobustLoss::kNone, RobustLoss::kHuber, RobustLoss::kCauchy}) {
-    for (SurfaceType type : kAllTypes) {
+    for (SurfaceType type : testing::kAllSurfaceTypes) {
       check_problem<6>(type, CentreMode::kOnNormalLine, loss);
       check_problem<8>(type, CentreMode::kFree, loss);
     }

@@ -7,14 +7,10 @@
 #include <gtest/gtest.h>
 
 #include "cpatch/fit/patch_fitter.hpp"
+#include "support/test_helpers.hpp"
 
 namespace cpatch {
 namespace {
-
-constexpr SurfaceType kAllTypes[] = {SurfaceType::kPlane,           SurfaceType::kEllipticParaboloid,
-                                     SurfaceType::kHyperbolicParaboloid, SurfaceType::kCylindricParaboloid,
-                                     SurfaceType::kCircularParaboloid,   SurfaceType::kSphere,
-                                     SurfaceType::kCircularCylinder};
 
 Eigen::Matrix<double, 7, 1> some_pose() {
   Eigen::Matrix<double, 7, 1> x;
@@ -25,7 +21,7 @@ Eigen::Matrix<double, 7, 1> some_pose() {
 TEST(PatchPoseManifold, InvariantsHoldForEveryModel) {
   const Vec3d n0 = Vec3d(0.1, -0.2, -1.0).normalized();
   for (CentreMode mode : {CentreMode::kOnNormalLine, CentreMode::kFree}) {
-    for (SurfaceType type : kAllTypes) {
+    for (SurfaceType type : testing::kAllSurfaceTypes) {
       const SurfaceModel<double> model = surface_model<double>(type, mode);
       const PatchPoseManifold m(model.free, mode, n0);
       const Eigen::Matrix<double, 7, 1> x = some_pose();
@@ -93,7 +89,7 @@ void expect_plus_is_the_fast_retraction(SurfaceType type, CentreMode mode) {
 }
 
 TEST(PatchPoseManifold, PlusIsTheFastSolversRetraction) {
-  for (SurfaceType type : kAllTypes) {
+  for (SurfaceType type : testing::kAllSurfaceTypes) {
     expect_plus_is_the_fast_retraction<6>(type, CentreMode::kOnNormalLine);
     expect_plus_is_the_fast_retraction<8>(type, CentreMode::kFree);
   }

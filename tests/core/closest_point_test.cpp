@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "support/test_helpers.hpp"
+
 namespace cpatch {
 namespace {
 
@@ -122,11 +124,6 @@ double brute_force_distance(const Surface<double>& s, const Vec3d& q, double rad
 
 // ---- Random surfaces and queries -------------------------------------------
 
-constexpr SurfaceType kAllTypes[] = {
-    SurfaceType::kPlane,          SurfaceType::kEllipticParaboloid, SurfaceType::kHyperbolicParaboloid,
-    SurfaceType::kCylindricParaboloid, SurfaceType::kCircularParaboloid, SurfaceType::kSphere,
-    SurfaceType::kCircularCylinder};
-
 /// A surface of the given type with curvatures of magnitude log-uniform in
 /// [k_min, k_max] [1/m] and random signs.
 template <typename S>
@@ -194,7 +191,7 @@ TYPED_TEST_SUITE(ClosestPointTyped, Scalars);
 template <typename S>
 void expect_matches_brute_force(QueryRange range, int per_type, unsigned seed, double rel_tol, int max_evals) {
   std::mt19937 rng(seed);
-  for (const SurfaceType type : kAllTypes) {
+  for (const SurfaceType type : testing::kAllSurfaceTypes) {
     for (int n = 0; n < per_type; ++n) {
       const Surface<S> s = random_surface<S>(type, rng, 1.0, 100.0);
       const Vec3<S> q = random_query(s, range, rng);
@@ -234,7 +231,7 @@ TYPED_TEST(ClosestPointTyped, NearApexQueriesTakeOneToThreeEvaluations) {
   // Halley steps; more only in the fallback.
   using S = TypeParam;
   std::mt19937 rng(21);
-  for (const SurfaceType type : kAllTypes) {
+  for (const SurfaceType type : testing::kAllSurfaceTypes) {
     if (!is_paraboloid(type) || type == SurfaceType::kPlane) continue;  // closed forms
     int total = 0;
     constexpr int kQueries = 400;
@@ -251,7 +248,7 @@ TYPED_TEST(ClosestPointTyped, PointsOnTheSurfaceAreAtDistanceZero) {
   using S = TypeParam;
   std::mt19937 rng(31);
   std::uniform_real_distribution<double> u(-1, 1);
-  for (const SurfaceType type : kAllTypes) {
+  for (const SurfaceType type : testing::kAllSurfaceTypes) {
     for (int n = 0; n < 50; ++n) {
       const Surface<S> s = random_surface<S>(type, rng, 1.0, 100.0);
       const double R = 1 / std::max(double(s.max_abs_curvature()), 1.0);
@@ -274,7 +271,7 @@ TYPED_TEST(ClosestPointTyped, SignedDistanceIsPositiveOnTheNormalSide) {
   using S = TypeParam;
   std::mt19937 rng(41);
   std::uniform_real_distribution<double> u(-1, 1);
-  for (const SurfaceType type : kAllTypes) {
+  for (const SurfaceType type : testing::kAllSurfaceTypes) {
     for (int n = 0; n < 40; ++n) {
       const Surface<S> s = random_surface<S>(type, rng, 1.0, 50.0);
       const Surface<double> sd = s.template cast<double>();
@@ -299,7 +296,7 @@ TYPED_TEST(ClosestPointTyped, SignedDistanceIsPositiveOnTheNormalSide) {
 TYPED_TEST(ClosestPointTyped, NonFiniteQueriesGiveNan) {
   using S = TypeParam;
   const S nan = std::numeric_limits<S>::quiet_NaN(), inf = std::numeric_limits<S>::infinity();
-  for (const SurfaceType type : kAllTypes) {
+  for (const SurfaceType type : testing::kAllSurfaceTypes) {
     std::mt19937 rng(5);
     const Surface<S> s = random_surface<S>(type, rng, 1, 100);
     const S zero(0);
@@ -462,7 +459,7 @@ TYPED_TEST(ClosestPointTyped, NearApexQueriesTakeTheFastPath) {
   // solved by the lockstep fast path, none by the fallback.
   using S = TypeParam;
   std::mt19937 rng(22);
-  for (const SurfaceType type : kAllTypes) {
+  for (const SurfaceType type : testing::kAllSurfaceTypes) {
     if (!is_paraboloid(type) || type == SurfaceType::kPlane) continue;
     for (int n = 0; n < 400; ++n) {
       const Surface<S> s = random_surface<S>(type, rng, 1.0, 75.0);
@@ -481,7 +478,7 @@ TYPED_TEST(ClosestPointTyped, BatchEqualsOneByOne) {
   std::mt19937 rng(51);
   std::uniform_int_distribution<int> range(0, 2);
   const S nan = std::numeric_limits<S>::quiet_NaN();
-  for (const SurfaceType type : kAllTypes) {
+  for (const SurfaceType type : testing::kAllSurfaceTypes) {
     for (const std::size_t n : {std::size_t(0), std::size_t(1), std::size_t(3), std::size_t(4), std::size_t(50)}) {
       const Surface<S> s = random_surface<S>(type, rng, 1.0, 75.0);
       std::vector<Vec3<S>> q;

@@ -100,4 +100,16 @@ inline Patchd reference_patch() {
                 RigidTransformd{R, Vec3d(0.05, -0.03, 1.0)});
 }
 
+/// The fit benchmarks' data (BM_Fit, BM_FitValidate and every peer): `count`
+/// neighbourhoods of n points on reference_patch() with Kinect noise and
+/// covariances at about 1 m, seeds 100, 101, ..., so that all of them fit the
+/// same points, cycled so that the branch predictor cannot learn one.
+inline std::vector<PatchSamples> reference_neighbourhoods(int n, int count = 64) {
+  const SensorModel kinect = DisparityRangeError::kinect();
+  std::vector<PatchSamples> v;
+  v.reserve(static_cast<std::size_t>(count));
+  for (int i = 0; i < count; ++i) v.push_back(sample_patch(reference_patch(), n, 100 + static_cast<std::uint64_t>(i), &kinect));
+  return v;
+}
+
 }  // namespace cpatch::testing

@@ -13,6 +13,12 @@
 
 namespace cpatch::testing {
 
+/// Every surface type, for tests that cover them all.
+inline constexpr SurfaceType kAllSurfaceTypes[] = {
+    SurfaceType::kPlane,          SurfaceType::kEllipticParaboloid, SurfaceType::kHyperbolicParaboloid,
+    SurfaceType::kCylindricParaboloid, SurfaceType::kCircularParaboloid, SurfaceType::kSphere,
+    SurfaceType::kCircularCylinder};
+
 /// The upper median (the middle element; of an even count, the upper one of the two).
 inline double median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
