@@ -1,5 +1,8 @@
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "cpatch/fit/patch_fitter.hpp"
 #include "support/synthetic_patch.hpp"
 
@@ -49,6 +52,36 @@ void BM_Fit_SimdLevel(benchmark::State& state) {
 }
 BENCHMARK_TEMPLATE(BM_Fit_SimdLevel, double)->Name("BM_Fit_SimdLevel")->Args({50, 0})->Args({50, 1})->Args({50, 2});
 BENCHMARK_TEMPLATE(BM_Fit_SimdLevel, float)->Name("BM_Fit_float_SimdLevel")->Args({50, 0})->Args({50, 2});
+
+// The quadric start alone (quadric_initialisation.hpp: its 21 weighted
+// sums, the 6x6 solve, the principal curvatures) on the gathered, plane-
+// centred reference neighbourhoods of 50 points, at each level (second
+// argument as above; levels the CPU lacks run the widest it has).
+void BM_QuadricStart(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const auto level = static_cast<SimdLevel>(std::min<int>(static_cast<int>(state.range(1)),
+                                                          static_cast<int>(detected_simd_level())));
+  state.SetLabel(to_string(level));
+  const auto data = testing::reference_neighbourhoods(n);
+  std::vector<PointSet<double>> sets(data.size());
+  std::vector<PlaneEstimate<double>> planes(data.size());
+  for (std::size_t i = 0; i < data.size(); ++i) {
+    gather_points<double, double>(Span<const Vec3d>(data[i].points), Span<const Mat3d>(data[i].covariances), nullptr,
+                                  n, sets[i]);
+    if (fit_weighted_plane(sets[i], Vec3d(Vec3d::Zero()), 1e-3, planes[i]) != PlaneDegeneracy::kNone) {
+      state.SkipWithError("degenerate reference neighbourhood");
+      return;
+    }
+  }
+  const SurfaceModel<double> model = surface_model<double>(SurfaceType::kEllipticParaboloid, CentreMode::kOnNormalLine);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const ModelState<double> s = quadric_initial_state(sets[i], planes[i], model, level);
+    benchmark::DoNotOptimize(s);
+    i = (i + 1) % sets.size();
+  }
+}
+BENCHMARK(BM_QuadricStart)->Args({50, 0})->Args({50, 1})->Args({50, 2});
 
 }  // namespace
 }  // namespace cpatch

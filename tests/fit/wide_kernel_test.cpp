@@ -1,6 +1,8 @@
 // The run-time dispatched kernels (wide_algebraic_kernel.hpp) against the
-// baseline one on the same point sets and states: every size around the
-// block widths (padding), double and float, full and cost-only; and the
+// baseline one on the same point sets and states, and the quadric start's
+// sums (quadric_initialisation.hpp) against their definition at every
+// level: every size around the block widths (padding), double and float,
+// full and cost-only; and the
 // level switch (simd_level.hpp) end to end through fit_patch. Levels this
 // CPU lacks are skipped, not faked.
 #include <cmath>
@@ -92,6 +94,51 @@ TEST(WideKernel, NonFiniteStatesAreRefusedAtEveryLevel) {
     EXPECT_FALSE(evaluate_algebraic_cost<double>(c.set, c.model, c.state, RobustLoss::kNone, 1.0, cost, level));
   }
 }
+
+// The quadric start's normal equations from their 21 moment sums, at every
+// level, against sum w phi phi^T and sum w z phi written out per point
+// (phi = (x^2, xy, y^2, x, y, 1) in the plane frame, w = 1 / n^T Sigma n).
+template <typename S>
+void expect_quadric_sums_match_their_definition(double tolerance) {
+  std::mt19937 rng(17);
+  for (int n : {1, 3, 7, 8, 9, 16, 17, 50, 257}) {
+    KernelCase<S> c = make_case<S>(n, rng);
+    PlaneEstimate<S> plane;
+    plane.frame = c.state.rotation;
+    Eigen::Matrix<double, 6, 6> A_ref = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> b_ref = Eigen::Matrix<double, 6, 1>::Zero();
+    double wzz = 0;  // bounds |b(r)| by sqrt(A(r, r) wzz) (Cauchy-Schwarz)
+    const Vec3d nrm = plane.normal().template cast<double>();
+    for (int i = 0; i < c.set.size; ++i) {
+      const Vec3d q = plane.frame.template cast<double>().transpose() * c.set.point(i).template cast<double>();
+      const double w = 1.0 / nrm.dot(c.set.covariance(i).template cast<double>() * nrm);
+      Eigen::Matrix<double, 6, 1> phi;
+      phi << q.x() * q.x(), q.x() * q.y(), q.y() * q.y(), q.x(), q.y(), 1.0;
+      A_ref += w * phi * phi.transpose();
+      b_ref += w * q.z() * phi;
+      wzz += w * q.z() * q.z();
+    }
+    for (SimdLevel level : {SimdLevel::kBaseline, SimdLevel::kAvx2, SimdLevel::kAvx512}) {
+      if (static_cast<int>(level) > static_cast<int>(detected_simd_level())) continue;
+      Eigen::Matrix<S, 6, 6> A;
+      Eigen::Matrix<S, 6, 1> b;
+      accumulate_quadric_normal_equations(c.set, plane, A, b, level);
+      // Entry by entry, each relative to its own scale (the entries span
+      // sum w (4 cm)^4 to sum w).
+      for (int r = 0; r < 6; ++r) {
+        EXPECT_NEAR(double(b[r]), b_ref[r], tolerance * std::sqrt(A_ref(r, r) * wzz))
+            << to_string(level) << " n=" << n << " b(" << r << ")";
+        for (int k = 0; k < 6; ++k) {
+          EXPECT_NEAR(double(A(r, k)), A_ref(r, k), tolerance * std::sqrt(A_ref(r, r) * A_ref(k, k)))
+              << to_string(level) << " n=" << n << " A(" << r << ", " << k << ")";
+        }
+      }
+    }
+  }
+}
+
+TEST(WideKernel, QuadricSumsMatchTheirDefinitionDouble) { expect_quadric_sums_match_their_definition<double>(1e-12); }
+TEST(WideKernel, QuadricSumsMatchTheirDefinitionFloat) { expect_quadric_sums_match_their_definition<float>(2e-5); }
 
 // set_simd_level caps the level; fits at every level agree to far below
 // their noise (the same data, the same iterations).

@@ -74,6 +74,22 @@ TEST(DisparityRangeError, DepthSigmaGrowsWithDepthSquared) {
   }
 }
 
+// The written-out entries against the Jacobian product they expand, and
+// exactly symmetric (the fit's gathering and the bit-identity of batch
+// fits rely on every copy computing the same bits).
+TEST(DisparityRangeError, EntriesAreTheJacobianProductExactlySymmetric) {
+  const DisparityRangeError m{525.0, 0.1, 0.2, 0.05};
+  for (const auto& p : kPoints) {
+    const Mat3<double> C = m.covariance(p);
+    const double z = p.z(), t = -z * z / (525.0 * 0.1);
+    Mat3<double> J;
+    J << z / 525.0, 0, p.x() / z * t, 0, z / 525.0, p.y() / z * t, 0, 0, t;
+    const Mat3<double> expected = J * Vec3<double>(0.2, 0.2, 0.05).asDiagonal() * J.transpose();
+    EXPECT_LE((C - expected).norm(), 1e-15 * expected.norm());
+    EXPECT_EQ(C, C.transpose());
+  }
+}
+
 // First-order propagation against the sample covariance of back-projected
 // (u, v, d) noise. At 1.5 m the disparity is ~29 px and its deviation 0.17 px,
 // so the second-order terms are below 1 % of the deviations.

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <variant>
 
 #include <Eigen/Core>
 
@@ -81,6 +82,26 @@ struct PointSet {
   }
 };
 
+/// One block of Ops::kLanes consecutive points of a PointSet, loaded on the
+/// lanes of `Ops` (lane_ops.hpp): what every vectorised kernel reads per
+/// block.
+template <typename Ops, typename S>
+struct PointBlock {
+  typename Ops::V x, y, z, sxx, sxy, sxz, syy, syz, szz, valid;
+  PointBlock(const PointSet<S>& set, int first) {
+    Ops::load(x, set.x.data() + first);
+    Ops::load(y, set.y.data() + first);
+    Ops::load(z, set.z.data() + first);
+    Ops::load(sxx, set.sxx.data() + first);
+    Ops::load(sxy, set.sxy.data() + first);
+    Ops::load(sxz, set.sxz.data() + first);
+    Ops::load(syy, set.syy.data() + first);
+    Ops::load(syz, set.syz.data() + first);
+    Ops::load(szz, set.szz.data() + first);
+    Ops::load(valid, set.valid.data() + first);
+  }
+};
+
 /// Where each point's covariance comes from.
 enum class CovarianceSource { kGiven, kSensorModel, kIsotropic };
 
@@ -102,9 +123,10 @@ bool usable_covariance(const Mat3<S>& c) {
         all_finite3(c(2, 0), c(2, 1), c(2, 2)))) {
     return false;
   }
-  if (!(c(0, 0) > S(0) && c(1, 1) > S(0) && c(2, 2) > S(0))) return false;
-  return c(0, 0) * c(1, 1) >= c(0, 1) * c(0, 1) && c(0, 0) * c(2, 2) >= c(0, 2) * c(0, 2) &&
-         c(1, 1) * c(2, 2) >= c(1, 2) * c(1, 2);
+  // Non-short-circuit &: one branch for the six tests (gathering runs them
+  // on every point of every fit).
+  return (c(0, 0) > S(0)) & (c(1, 1) > S(0)) & (c(2, 2) > S(0)) & (c(0, 0) * c(1, 1) >= c(0, 1) * c(0, 1)) &
+         (c(0, 0) * c(2, 2) >= c(0, 2) * c(0, 2)) & (c(1, 1) * c(2, 2) >= c(1, 2) * c(1, 2));
 }
 
 }  // namespace detail
@@ -127,28 +149,52 @@ GatherCounts gather_points(Span<const Vec3<P>> points, Span<const Mat3<S>> covar
   GatherCounts counts;
   const int n = static_cast<int>(points.size());
   set.reserve(std::max(n, 1));
-  set.size = 0;
   // Coordinates are stored relative to the first kept point (which the
-  // stride below keeps), as they are read.
+  // stride below keeps), as they are read. Raw pointers and a local count:
+  // the stores then need no reload of the arrays' addresses.
+  S *const x = set.x.data(), *const y = set.y.data(), *const z = set.z.data();
+  S *const sxx = set.sxx.data(), *const sxy = set.sxy.data(), *const sxz = set.sxz.data();
+  S *const syy = set.syy.data(), *const syz = set.syz.data(), *const szz = set.szz.data();
   Vec3<S> origin = Vec3<S>::Zero();
-  for (int i = 0; i < n; ++i) {
-    const Vec3<P>& q = points[i];
-    if (!detail::all_finite3(q.x(), q.y(), q.z())) continue;
-    const Vec3<S> p = q.template cast<S>();
-    const Mat3<S> c = !covariances.empty() ? covariances[i] : model ? covariance<S>(*model, p) : Mat3<S>::Identity();
-    if (!detail::usable_covariance(c)) continue;
-    const int k = set.size++;
-    if (k == 0) origin = p;
-    set.x[k] = p.x() - origin.x();
-    set.y[k] = p.y() - origin.y();
-    set.z[k] = p.z() - origin.z();
-    set.sxx[k] = c(0, 0);
-    set.sxy[k] = (c(0, 1) + c(1, 0)) / S(2);
-    set.sxz[k] = (c(0, 2) + c(2, 0)) / S(2);
-    set.syy[k] = c(1, 1);
-    set.syz[k] = (c(1, 2) + c(2, 1)) / S(2);
-    set.szz[k] = c(2, 2);
+  int kept = 0;
+  auto keep = [&](const Vec3<S>& p, const Mat3<S>& c) {
+    if (!detail::usable_covariance(c)) return;
+    if (kept == 0) origin = p;
+    const int k = kept++;
+    x[k] = p.x() - origin.x();
+    y[k] = p.y() - origin.y();
+    z[k] = p.z() - origin.z();
+    sxx[k] = c(0, 0);
+    sxy[k] = (c(0, 1) + c(1, 0)) / S(2);
+    sxz[k] = (c(0, 2) + c(2, 0)) / S(2);
+    syy[k] = c(1, 1);
+    syz[k] = (c(1, 2) + c(2, 1)) / S(2);
+    szz[k] = c(2, 2);
+  };
+  // One loop per covariance source, the sensor model visited once per
+  // fit rather than once per point.
+  auto finite = [&](int i) { return detail::all_finite3(points[i].x(), points[i].y(), points[i].z()); };
+  if (!covariances.empty()) {
+    for (int i = 0; i < n; ++i) {
+      if (finite(i)) keep(points[i].template cast<S>(), covariances[i]);
+    }
+  } else if (model) {
+    std::visit(
+        [&](const auto& m) {
+          for (int i = 0; i < n; ++i) {
+            if (!finite(i)) continue;
+            const Vec3<S> p = points[i].template cast<S>();
+            keep(p, m.template covariance<S>(p));
+          }
+        },
+        *model);
+  } else {
+    const Mat3<S> identity = Mat3<S>::Identity();
+    for (int i = 0; i < n; ++i) {
+      if (finite(i)) keep(points[i].template cast<S>(), identity);
+    }
   }
+  set.size = kept;
   counts.finite = set.size;
   counts.non_finite = n - set.size;
   if (set.size > max_points) {

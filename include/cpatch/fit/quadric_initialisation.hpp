@@ -11,48 +11,118 @@
 
 #include <cmath>
 
+#include "cpatch/fit/lane_ops.hpp"
 #include "cpatch/fit/plane_fit.hpp"
 #include "cpatch/fit/residual_evaluation.hpp"
+#include "cpatch/fit/simd_level.hpp"
 #include "cpatch/fit/small_cholesky.hpp"
 #include "cpatch/fit/surface_model.hpp"
 
 namespace cpatch {
 
+namespace detail {
+
+/// The quadric's normal equations need only 21 weighted sums: A(r, c) =
+/// sum w phi_r phi_c takes the 15 monomials x^p y^q of degree p + q <= 4
+/// (sum w x^2 y^2 is both A(0, 2) and A(1, 1), and so on), b(r) = sum w z
+/// phi_r six more. Sums [0, 15): monomial x^p y^q at d (d + 1) / 2 + q with
+/// d = p + q (1; x, y; x^2, xy, y^2; ...); sums [15, 21): z phi_r in phi's
+/// order.
+constexpr int kQuadricSums = 21;
+constexpr int quadric_monomial(int p, int q) { return (p + q) * (p + q + 1) / 2 + q; }
+
+/// The 21 sums over the points in the plane frame, weights 1 / (n^T Sigma
+/// n), on the lanes of `Ops` (lane_ops.hpp): one body for the baseline and
+/// the dispatched levels.
+template <typename Ops, typename S>
+void quadric_sums_body(const PointSet<S>& set, const PlaneEstimate<S>& plane, S* sums) {
+  static_assert(PointSet<S>::kLanes % Ops::kLanes == 0, "padding must cover whole blocks");
+  using V = typename Ops::V;
+  constexpr int L = Ops::kLanes;
+  const Mat3<S>& F = plane.frame;
+  const S f00 = F(0, 0), f01 = F(0, 1), f02 = F(0, 2), f10 = F(1, 0), f11 = F(1, 1), f12 = F(1, 2);
+  const S f20 = F(2, 0), f21 = F(2, 1), f22 = F(2, 2);
+  const Vec3<S> n = plane.normal();
+  const S nxx = n.x() * n.x(), nyy = n.y() * n.y(), nzz = n.z() * n.z();
+  const S nxy2 = S(2) * n.x() * n.y(), nxz2 = S(2) * n.x() * n.z(), nyz2 = S(2) * n.y() * n.z();
+  V acc[kQuadricSums];
+  for (V& a : acc) Ops::zero(a);
+  for (int i = 0; i < set.padded_size(); i += L) {
+    const PointBlock<Ops, S> p(set, i);
+    const V x = f00 * p.x + f10 * p.y + f20 * p.z;
+    const V y = f01 * p.x + f11 * p.y + f21 * p.z;
+    const V z = f02 * p.x + f12 * p.y + f22 * p.z;
+    const V var = nxx * p.sxx + nyy * p.syy + nzz * p.szz + nxy2 * p.sxy + nxz2 * p.sxz + nyz2 * p.syz;
+    const V w = p.valid / var;  // 0 on padding (identity covariance there)
+    const V wx = w * x, wy = w * y;
+    const V wxx = wx * x, wxy = wx * y, wyy = wy * y;
+    const V wxxx = wxx * x, wxxy = wxx * y, wxyy = wxy * y, wyyy = wyy * y;
+    acc[0] += w;
+    acc[1] += wx;
+    acc[2] += wy;
+    acc[3] += wxx;
+    acc[4] += wxy;
+    acc[5] += wyy;
+    acc[6] += wxxx;
+    acc[7] += wxxy;
+    acc[8] += wxyy;
+    acc[9] += wyyy;
+    acc[10] += wxxx * x;
+    acc[11] += wxxx * y;
+    acc[12] += wxxy * y;
+    acc[13] += wxyy * y;
+    acc[14] += wyyy * y;
+    acc[15] += wxx * z;  // z phi in phi's order (x^2, xy, y^2, x, y, 1)
+    acc[16] += wxy * z;
+    acc[17] += wyy * z;
+    acc[18] += wx * z;
+    acc[19] += wy * z;
+    acc[20] += w * z;
+  }
+  for (int k = 0; k < kQuadricSums; ++k) sums[k] = Ops::sum(acc[k]);
+}
+
+#if CPATCH_WIDE_KERNELS
+template <typename S>
+__attribute__((target("avx512f"), flatten)) void quadric_sums_avx512(const PointSet<S>& set,
+                                                                    const PlaneEstimate<S>& plane, S* sums) {
+  quadric_sums_body<WideLaneOps<S, 64 / static_cast<int>(sizeof(S))>>(set, plane, sums);
+}
+template <typename S>
+__attribute__((target("avx2,fma"), flatten)) void quadric_sums_avx2(const PointSet<S>& set,
+                                                                  const PlaneEstimate<S>& plane, S* sums) {
+  quadric_sums_body<WideLaneOps<S, 32 / static_cast<int>(sizeof(S))>>(set, plane, sums);
+}
+#endif
+
+}  // namespace detail
+
 /// Weighted normal equations of the height-field quadric in the plane frame,
-/// phi = (x^2, xy, y^2, x, y, 1), weights 1 / (n^T Sigma n). Vectorised over
-/// blocks of points like the residual kernel.
+/// phi = (x^2, xy, y^2, x, y, 1), weights 1 / (n^T Sigma n). The sums run
+/// on the instruction set `level` (simd_level.hpp); levels differ in the
+/// last bits only.
 template <typename S>
 void accumulate_quadric_normal_equations(const PointSet<S>& set, const PlaneEstimate<S>& plane,
-                                         Eigen::Matrix<S, 6, 6>& A, Eigen::Matrix<S, 6, 1>& b) {
-  constexpr int L = detail::simd_lanes<S>();
-  using V = Eigen::Array<S, L, 1>;
-  const Mat3<S>& F = plane.frame;
-  const Vec3<S> n = plane.normal();
-  V acc[21], accb[6];
-  for (auto& a : acc) a.setZero();
-  for (auto& a : accb) a.setZero();
-  for (int i = 0; i < set.padded_size(); i += L) {
-    const V x0 = V::Map(set.x.data() + i), y0 = V::Map(set.y.data() + i), z0 = V::Map(set.z.data() + i);
-    const V x = F(0, 0) * x0 + F(1, 0) * y0 + F(2, 0) * z0;
-    const V y = F(0, 1) * x0 + F(1, 1) * y0 + F(2, 1) * z0;
-    const V z = F(0, 2) * x0 + F(1, 2) * y0 + F(2, 2) * z0;
-    const V var = n.x() * n.x() * V::Map(set.sxx.data() + i) + n.y() * n.y() * V::Map(set.syy.data() + i) +
-                  n.z() * n.z() * V::Map(set.szz.data() + i) +
-                  S(2) * (n.x() * n.y() * V::Map(set.sxy.data() + i) + n.x() * n.z() * V::Map(set.sxz.data() + i) +
-                          n.y() * n.z() * V::Map(set.syz.data() + i));
-    const V w = V::Map(set.valid.data() + i) / var;
-    const V phi[6] = {x * x, x * y, y * y, x, y, V::Ones()};
-    int k = 0;
-    for (int r = 0; r < 6; ++r) {
-      const V wr = w * phi[r];
-      accb[r] += wr * z;
-      for (int c = r; c < 6; ++c) acc[k++] += wr * phi[c];
-    }
+                                         Eigen::Matrix<S, 6, 6>& A, Eigen::Matrix<S, 6, 1>& b,
+                                         SimdLevel level = simd_level()) {
+  S sums[detail::kQuadricSums];
+#if CPATCH_WIDE_KERNELS
+  if (level == SimdLevel::kAvx512) {
+    detail::quadric_sums_avx512(set, plane, sums);
+  } else if (level == SimdLevel::kAvx2) {
+    detail::quadric_sums_avx2(set, plane, sums);
+  } else {
+    detail::quadric_sums_body<detail::EigenLaneOps<S, detail::simd_lanes<S>()>>(set, plane, sums);
   }
-  int k = 0;
+#else
+  (void)level;
+  detail::quadric_sums_body<detail::EigenLaneOps<S, detail::simd_lanes<S>()>>(set, plane, sums);
+#endif
+  // phi_r = x^px[r] y^py[r]
+  constexpr int px[6] = {2, 1, 0, 1, 0, 0}, py[6] = {0, 1, 2, 0, 1, 0};
   for (int r = 0; r < 6; ++r) {
-    b[r] = accb[r].sum();
-    for (int c = r; c < 6; ++c) A(r, c) = A(c, r) = acc[k++].sum();
+    b[r] = sums[15 + r];
+    for (int c = 0; c < 6; ++c) A(r, c) = sums[detail::quadric_monomial(px[r] + px[c], py[r] + py[c])];
   }
 }
 
@@ -99,10 +169,11 @@ PrincipalCurvatures<S> principal_curvatures(S hxx, S hxy, S hyy) {
 /// directions and tilted to the slope at the normal line, the apex at height
 /// h on that line, curvatures projected onto the model's map. `set` must be
 /// centred on the plane's centroid. Falls back to the plane itself (k = 0)
-/// if the quadric system is singular.
+/// if the quadric system is singular. `level`: the instruction set of the
+/// quadric's sums.
 template <typename S>
 ModelState<S> quadric_initial_state(const PointSet<S>& set, const PlaneEstimate<S>& plane,
-                                    const SurfaceModel<S>& model) {
+                                    const SurfaceModel<S>& model, SimdLevel level = simd_level()) {
   ModelState<S> state;
   state.rotation = plane.frame;
   state.apex.setZero();
@@ -110,7 +181,7 @@ ModelState<S> quadric_initial_state(const PointSet<S>& set, const PlaneEstimate<
 
   Eigen::Matrix<S, 6, 6> A;
   Eigen::Matrix<S, 6, 1> b;
-  accumulate_quadric_normal_equations(set, plane, A, b);
+  accumulate_quadric_normal_equations(set, plane, A, b, level);
   detail::SmallCholesky<S, 6> chol;
   if (!chol.compute(A)) return state;
   Eigen::Matrix<S, 6, 1> q = b;

@@ -6,56 +6,22 @@
 /// (simd_level.hpp). Same arithmetic as evaluate_algebraic_kernel in
 /// residual_evaluation.hpp, whose comments derive it.
 ///
-/// Eigen picks its packet width per translation unit from the compiler
-/// flags, so a function compiled for AVX-512 would still get SSE2 packets
-/// from it. The kernel is therefore written on GCC/Clang vector types:
-/// the same source becomes 256- or 512-bit code in whichever target
-/// function it is flattened into. Nothing with a vector type crosses a
-/// call (the wrappers take pointers and references only), so no ABI
-/// depends on the target either, and the kernels have their own names
-/// (no ODR clash with baseline code).
+/// Written on GCC/Clang vector types (lane_ops.hpp), so the same source
+/// becomes 256- or 512-bit code in whichever target function it is
+/// flattened into.
 
 #include <cmath>
 
+#include "cpatch/fit/lane_ops.hpp"
 #include "cpatch/fit/normal_equations.hpp"
 #include "cpatch/fit/point_set.hpp"
 #include "cpatch/fit/simd_level.hpp"
 #include "cpatch/fit/surface_model.hpp"
 
 #if CPATCH_WIDE_KERNELS
-#include <immintrin.h>
 
 namespace cpatch {
 namespace detail {
-
-/// L lanes of S in one vector register of L * sizeof(S) bytes.
-template <typename S, int L>
-struct WideLanes {
-  typedef S type __attribute__((vector_size(L * sizeof(S))));
-};
-
-using Wide8d = WideLanes<double, 8>::type;
-using Wide16f = WideLanes<float, 16>::type;
-using Wide4d = WideLanes<double, 4>::type;
-using Wide8f = WideLanes<float, 8>::type;
-
-// 1 / sqrt(x) per lane, one overload per register type, each compiled for
-// the instruction set its width needs (the casts are register
-// reinterpretations between vector types of one size). The AVX-512 ones
-// use the masked square root: GCC 12 warns about the unmasked one's
-// undefined pass-through operand.
-__attribute__((target("avx512f"))) inline void wide_rsqrt(Wide8d& out, const Wide8d& x) {
-  out = (Wide8d)_mm512_div_pd(_mm512_set1_pd(1.0), _mm512_mask_sqrt_pd((__m512d)x, __mmask8(0xff), (__m512d)x));
-}
-__attribute__((target("avx512f"))) inline void wide_rsqrt(Wide16f& out, const Wide16f& x) {
-  out = (Wide16f)_mm512_div_ps(_mm512_set1_ps(1.0f), _mm512_mask_sqrt_ps((__m512)x, __mmask16(0xffff), (__m512)x));
-}
-__attribute__((target("avx2,fma"))) inline void wide_rsqrt(Wide4d& out, const Wide4d& x) {
-  out = (Wide4d)_mm256_div_pd(_mm256_set1_pd(1.0), _mm256_sqrt_pd((__m256d)x));
-}
-__attribute__((target("avx2,fma"))) inline void wide_rsqrt(Wide8f& out, const Wide8f& x) {
-  out = (Wide8f)_mm256_div_ps(_mm256_set1_ps(1.0f), _mm256_sqrt_ps((__m256)x));
-}
 
 /// The kernel body on L lanes. Not a target function itself: it is only
 /// ever flattened into one of the wrappers below, which supply the
@@ -64,7 +30,8 @@ template <typename S, int L, bool kCostOnly>
 bool wide_algebraic_body(const PointSet<S>& set, const SurfaceModel<S>& model, const ModelState<S>& state,
                          const Vec3<S>& n0, NormalEquations<S, 6>& ne) {
   static_assert(PointSet<S>::kLanes % L == 0, "padding must cover whole blocks");
-  using V = typename WideLanes<S, L>::type;
+  using Ops = WideLaneOps<S, L>;
+  using V = typename Ops::V;
   constexpr int P = 6, kPairs = P * (P + 1) / 2;
   const Mat3<S>& R = state.rotation;
   const S r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1), r12 = R(1, 2);
@@ -80,18 +47,8 @@ bool wide_algebraic_body(const PointSet<S>& set, const SurfaceModel<S>& model, c
   for (V& a : acc_jtr) a = V{};
   const int padded = set.padded_size();
   for (int b = 0; b < padded; b += L) {
-    V x, y, z, sxx, sxy, sxz, syy, syz, szz, valid;  // unaligned loads
-    __builtin_memcpy(&x, set.x.data() + b, sizeof(V));
-    __builtin_memcpy(&y, set.y.data() + b, sizeof(V));
-    __builtin_memcpy(&z, set.z.data() + b, sizeof(V));
-    __builtin_memcpy(&sxx, set.sxx.data() + b, sizeof(V));
-    __builtin_memcpy(&sxy, set.sxy.data() + b, sizeof(V));
-    __builtin_memcpy(&sxz, set.sxz.data() + b, sizeof(V));
-    __builtin_memcpy(&syy, set.syy.data() + b, sizeof(V));
-    __builtin_memcpy(&syz, set.syz.data() + b, sizeof(V));
-    __builtin_memcpy(&szz, set.szz.data() + b, sizeof(V));
-    __builtin_memcpy(&valid, set.valid.data() + b, sizeof(V));
-    const V dx = x - px, dy = y - py, dz = z - pz;
+    const PointBlock<Ops, S> p(set, b);
+    const V dx = p.x - px, dy = p.y - py, dz = p.z - pz;
     const V xl = r00 * dx + r10 * dy + r20 * dz;
     const V yl = r01 * dx + r11 * dy + r21 * dz;
     const V zl = r02 * dx + r12 * dy + r22 * dz;
@@ -99,9 +56,9 @@ bool wide_algebraic_body(const PointSet<S>& set, const SurfaceModel<S>& model, c
     const V ax = r00 * ex + r01 * ey - r02;  // a = R e, then v = R^T Sigma a
     const V ay = r10 * ex + r11 * ey - r12;
     const V az = r20 * ex + r21 * ey - r22;
-    const V bx = sxx * ax + sxy * ay + sxz * az;
-    const V by = sxy * ax + syy * ay + syz * az;
-    const V bz = sxz * ax + syz * ay + szz * az;
+    const V bx = p.sxx * ax + p.sxy * ay + p.sxz * az;
+    const V by = p.sxy * ax + p.syy * ay + p.syz * az;
+    const V bz = p.sxz * ax + p.syz * ay + p.szz * az;
     const V vx = r00 * bx + r10 * by + r20 * bz;
     const V vy = r01 * bx + r11 * by + r21 * bz;
     const V vz = r02 * bx + r12 * by + r22 * bz;
@@ -109,7 +66,7 @@ bool wide_algebraic_body(const PointSet<S>& set, const SurfaceModel<S>& model, c
     const V f2 = S(0.5) * (ex * xl + ey * yl) - zl;     // f / 2
     V w;
     wide_rsqrt(w, s);
-    w *= valid;  // 0 on padding
+    w *= p.valid;  // 0 on padding
     const V r = f2 * w;
     acc_cost += r * r;
     if constexpr (!kCostOnly) {
@@ -130,19 +87,14 @@ bool wide_algebraic_body(const PointSet<S>& set, const SurfaceModel<S>& model, c
       }
     }
   }
-  auto lane_sum = [](const V& v) {
-    S t = S(0);
-    for (int i = 0; i < L; ++i) t += v[i];
-    return t;
-  };
-  ne.cost = lane_sum(acc_cost);
+  ne.cost = Ops::sum(acc_cost);
   if constexpr (kCostOnly) {
     return std::isfinite(ne.cost);
   } else {
     int k = 0;
     for (int i = 0; i < P; ++i) {
-      ne.jtr[i] = lane_sum(acc_jtr[i]);
-      for (int j = i; j < P; ++j) ne.jtj(i, j) = ne.jtj(j, i) = lane_sum(acc_jtj[k++]);
+      ne.jtr[i] = Ops::sum(acc_jtr[i]);
+      for (int j = i; j < P; ++j) ne.jtj(i, j) = ne.jtj(j, i) = Ops::sum(acc_jtj[k++]);
     }
     return std::isfinite(ne.cost) && ne.jtj.allFinite() && ne.jtr.allFinite();
   }

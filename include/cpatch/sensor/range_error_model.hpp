@@ -117,18 +117,30 @@ struct DisparityRangeError {
   /// Standard deviation of depth z at depth z [m] (sqrt(m) z^2 / (f b)).
   double depth_sigma(double z) const { return std::sqrt(disparity_variance_px2) * z * z / (focal_length_px * baseline_m); }
 
-  /// Requires p.z() > 0 (a point in front of the sensor).
+  /// Requires p.z() > 0 (a point in front of the sensor). With
+  /// J = [[z/f, 0, c], [0, z/f, d], [0, 0, t]], t = dz/dd = -z^2 / (f b),
+  /// c = x t / z, d = y t / z, the six entries of J diag(p, p, m) J^T are
+  /// written out: each is one fixed scalar expression, so every inlined
+  /// copy computes the same bits (a matrix product may be vectorised
+  /// differently in different contexts), and the result is exactly
+  /// symmetric.
   template <typename S>
   Mat3<S> covariance(const Vec3<S>& p) const {
-    const S f = S(focal_length_px);
+    const S f = S(focal_length_px), pv = S(pixel_variance_px2), m = S(disparity_variance_px2);
     const S z = p.z();
-    const S dz_dd = -z * z / (f * S(baseline_m));  // z = f b / d
-    Mat3<S> J;
-    J << z / f, S(0), p.x() / z * dz_dd,  //
-        S(0), z / f, p.y() / z * dz_dd,   //
-        S(0), S(0), dz_dd;
-    const Vec3<S> var{S(pixel_variance_px2), S(pixel_variance_px2), S(disparity_variance_px2)};
-    return J * var.asDiagonal() * J.transpose();
+    const S a = z / f;
+    const S t = -z * z / (f * S(baseline_m));  // z = f b / d
+    const S c = p.x() / z * t, d = p.y() / z * t;
+    const S lateral = a * a * pv;
+    const S cm = c * m, dm = d * m;
+    Mat3<S> C;
+    C(0, 0) = lateral + c * cm;
+    C(1, 1) = lateral + d * dm;
+    C(2, 2) = t * t * m;
+    C(0, 1) = C(1, 0) = d * cm;
+    C(0, 2) = C(2, 0) = t * cm;
+    C(1, 2) = C(2, 1) = t * dm;
+    return C;
   }
 };
 
