@@ -13,6 +13,7 @@
 
 #include "cpatch/core/span.hpp"
 #include "cpatch/core/types.hpp"
+#include "cpatch/fit/lane_ops.hpp"
 #include "cpatch/sensor/range_error_model.hpp"
 
 /// Inlines every call inside a vectorised kernel. Without it GCC leaves
@@ -28,19 +29,6 @@ namespace cpatch {
 
 template <typename S>
 using ArrayX = Eigen::Array<S, Eigen::Dynamic, 1>;
-
-namespace detail {
-/// Lanes per block of the vectorised kernels: one 512-bit register where the
-/// target has them, else 256 bits (two SSE registers on baseline x86-64).
-template <typename S>
-constexpr int simd_lanes() {
-#if defined(__AVX512F__)
-  return 64 / static_cast<int>(sizeof(S));
-#else
-  return 32 / static_cast<int>(sizeof(S));
-#endif
-}
-}  // namespace detail
 
 /// Gathered points relative to an origin (the weighted centroid, for
 /// precision in float), with their covariances as six arrays.
@@ -157,8 +145,7 @@ GatherCounts gather_points(Span<const Vec3<P>> points, Span<const Mat3<S>> covar
   S *const syy = set.syy.data(), *const syz = set.syz.data(), *const szz = set.szz.data();
   Vec3<S> origin = Vec3<S>::Zero();
   int kept = 0;
-  auto keep = [&](const Vec3<S>& p, const Mat3<S>& c) {
-    if (!detail::usable_covariance(c)) return;
+  auto store = [&](const Vec3<S>& p, const Mat3<S>& c) {
     if (kept == 0) origin = p;
     const int k = kept++;
     x[k] = p.x() - origin.x();
@@ -170,6 +157,9 @@ GatherCounts gather_points(Span<const Vec3<P>> points, Span<const Mat3<S>> covar
     syy[k] = c(1, 1);
     syz[k] = (c(1, 2) + c(2, 1)) / S(2);
     szz[k] = c(2, 2);
+  };
+  auto keep = [&](const Vec3<S>& p, const Mat3<S>& c) {
+    if (detail::usable_covariance(c)) store(p, c);
   };
   // One loop per covariance source, the sensor model visited once per
   // fit rather than once per point.
@@ -191,7 +181,7 @@ GatherCounts gather_points(Span<const Vec3<P>> points, Span<const Mat3<S>> covar
   } else {
     const Mat3<S> identity = Mat3<S>::Identity();
     for (int i = 0; i < n; ++i) {
-      if (finite(i)) keep(points[i].template cast<S>(), identity);
+      if (finite(i)) store(points[i].template cast<S>(), identity);  // always usable
     }
   }
   set.size = kept;

@@ -106,18 +106,15 @@ void accumulate_quadric_normal_equations(const PointSet<S>& set, const PlaneEsti
                                          Eigen::Matrix<S, 6, 6>& A, Eigen::Matrix<S, 6, 1>& b,
                                          SimdLevel level = simd_level()) {
   S sums[detail::kQuadricSums];
+  bool wide = false;
 #if CPATCH_WIDE_KERNELS
-  if (level == SimdLevel::kAvx512) {
-    detail::quadric_sums_avx512(set, plane, sums);
-  } else if (level == SimdLevel::kAvx2) {
-    detail::quadric_sums_avx2(set, plane, sums);
-  } else {
-    detail::quadric_sums_body<detail::EigenLaneOps<S, detail::simd_lanes<S>()>>(set, plane, sums);
-  }
+  wide = level != SimdLevel::kBaseline;
+  if (level == SimdLevel::kAvx512) detail::quadric_sums_avx512(set, plane, sums);
+  if (level == SimdLevel::kAvx2) detail::quadric_sums_avx2(set, plane, sums);
 #else
   (void)level;
-  detail::quadric_sums_body<detail::EigenLaneOps<S, detail::simd_lanes<S>()>>(set, plane, sums);
 #endif
+  if (!wide) detail::quadric_sums_body<detail::BaselineLaneOps<S>>(set, plane, sums);
   // phi_r = x^px[r] y^py[r]
   constexpr int px[6] = {2, 1, 0, 1, 0, 0}, py[6] = {0, 1, 2, 0, 1, 0};
   for (int r = 0; r < 6; ++r) {
