@@ -153,10 +153,14 @@ void BM_MethodI_Planes(benchmark::State& state) {
 BENCHMARK(BM_MethodI_Planes)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 /// Method I steps 2-4 alone (clustering, ring RANSAC + circle/torus fit and
-/// validation, other models) on the plane-free masks, computed beforehand.
+/// validation, and with other_models:1 the plane, sphere and cylinder models
+/// of the clusters without a ring) on the plane-free masks, computed
+/// beforehand. other_models:0 is what the valve task runs
+/// (valve_detection_options).
 void BM_MethodI_ClusteringAndCircleFit(benchmark::State& state) {
   const auto& frames = state.range(0) ? plant_frames() : experiment_frames();
-  const ClusterModelOptions o;
+  ClusterModelOptions o;
+  o.fit_other_models = state.range(1) != 0;
   ClusterModelsWorkspace ws;
   ClusterModelsResult out;
   std::vector<std::vector<std::uint8_t>> masks;
@@ -172,7 +176,10 @@ void BM_MethodI_ClusteringAndCircleFit(benchmark::State& state) {
     benchmark::DoNotOptimize(out);
   }
 }
-BENCHMARK(BM_MethodI_ClusteringAndCircleFit)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MethodI_ClusteringAndCircleFit)
+    ->ArgNames({"plant", "other_models"})
+    ->ArgsProduct({{0, 1}, {1, 0}})
+    ->Unit(benchmark::kMillisecond);
 
 /// Method I's clustering alone (step 2) on the plane-free masks.
 void BM_MethodI_Clustering(benchmark::State& state) {

@@ -68,6 +68,16 @@ inline ValveGraspPipeline valve_task_pipeline() {
   return p;
 }
 
+/// Method I as the valve task runs it: rings only. The task reads only the
+/// valves, and the plane, sphere and cylinder models of the other clusters
+/// (ClusterModelOptions::fit_other_models) would be about a fifth of
+/// Method I's time on a plant wall.
+inline ClusterModelOptions valve_detection_options() {
+  ClusterModelOptions o;
+  o.fit_other_models = false;
+  return o;
+}
+
 struct ValveTaskOptions {
   double hand_half_size_m = 0.04;  ///< r: patch (r-ball) radius and the hand's half-size [m], in (0, 0.5]
   double turn_deg = -20.0;         ///< the turn the arm must follow (Step 12) [deg], in [-360, 360]
@@ -87,7 +97,7 @@ struct ValveTaskOptions {
   bool seed_reachable_sectors = true;
   bool baseline = false;           ///< the paper's baseline (see the file comment)
   int max_valves = 8;              ///< valves refined per frame (the most inliers first), in [1, 64]
-  ClusterModelOptions detection;   ///< Method I
+  ClusterModelOptions detection = valve_detection_options();  ///< Method I
   BatchLocalizationOptions localization;  ///< Steps 7 and 9 (validation.neighbourhood_radius is set from r)
   /// Per-point covariances of the fit, and the noise Step 9's residual limit
   /// grows with (ValidationStageOptions::max_residual_sigmas).
