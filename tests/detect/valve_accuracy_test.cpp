@@ -71,5 +71,34 @@ TEST(ValveAccuracy, PlantWallsWithDistractors) {
   EXPECT_LE(ValveScore::median(s.radius_error_m), 0.0015);
 }
 
+// The valve task runs Method I without the other models
+// (valve_detection_options): that must leave its valves exactly as they
+// are. Both runs share one workspace, in alternation, so state that one
+// leaves behind for the next would show too.
+TEST(ValveAccuracy, OtherModelsDoNotChangeTheValves) {
+  ClusterModelsWorkspace ws;
+  ClusterModelsResult with, without;
+  ClusterModelOptions rings_only;
+  rings_only.fit_other_models = false;
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const ValveFrame f = testing::plant_wall_frame(seed, seed % 2 == 0);
+    ASSERT_TRUE(f.ok) << f.message;
+    detect_cluster_models(OrganizedView::of(f.cloud), ClusterModelOptions{}, &ws, &with);
+    detect_cluster_models(OrganizedView::of(f.cloud), rings_only, &ws, &without);
+    ASSERT_TRUE(with.ok() && without.ok()) << with.message << without.message;
+    ASSERT_EQ(with.valves.size(), without.valves.size()) << "plant wall " << seed;
+    for (std::size_t i = 0; i < with.valves.size(); ++i) {
+      const ValveDetection &a = with.valves[i], &b = without.valves[i];
+      EXPECT_EQ(a.ring.centre, b.ring.centre) << "plant wall " << seed << " valve " << i;
+      EXPECT_EQ(a.ring.normal, b.ring.normal) << "plant wall " << seed << " valve " << i;
+      EXPECT_EQ(a.ring.radius, b.ring.radius) << "plant wall " << seed << " valve " << i;
+      EXPECT_EQ(a.tube_radius, b.tube_radius) << "plant wall " << seed << " valve " << i;
+      EXPECT_EQ(a.inliers, b.inliers) << "plant wall " << seed << " valve " << i;
+    }
+    // The rings-only run has no model for the clusters without a valve.
+    for (const ClusterModel& m : without.models) EXPECT_TRUE(m.type == ModelType::kRing || m.type == ModelType::kNone);
+  }
+}
+
 }  // namespace
 }  // namespace cpatch
