@@ -111,10 +111,12 @@ bool usable_covariance(const Mat3<S>& c) {
         all_finite3(c(2, 0), c(2, 1), c(2, 2)))) {
     return false;
   }
-  // Non-short-circuit &: one branch for the six tests (gathering runs them
-  // on every point of every fit).
-  return (c(0, 0) > S(0)) & (c(1, 1) > S(0)) & (c(2, 2) > S(0)) & (c(0, 0) * c(1, 1) >= c(0, 1) * c(0, 1)) &
-         (c(0, 0) * c(2, 2) >= c(0, 2) * c(0, 2)) & (c(1, 1) * c(2, 2) >= c(1, 2) * c(1, 2));
+  // Non-short-circuit & on ints: one branch for the six tests (gathering
+  // runs them on every point of every fit).
+  const int ok = int(c(0, 0) > S(0)) & int(c(1, 1) > S(0)) & int(c(2, 2) > S(0)) &
+                 int(c(0, 0) * c(1, 1) >= c(0, 1) * c(0, 1)) & int(c(0, 0) * c(2, 2) >= c(0, 2) * c(0, 2)) &
+                 int(c(1, 1) * c(2, 2) >= c(1, 2) * c(1, 2));
+  return ok != 0;
 }
 
 }  // namespace detail

@@ -21,28 +21,24 @@
 namespace cpatch {
 namespace detail {
 
-/// The common case on L lanes of vector types. Only ever flattened into
-/// one of the target functions below, which supply the instruction set.
-template <typename S, int L, bool kCostOnly>
-bool wide_algebraic_body(const PointSet<S>& set, const SurfaceModel<S>& model, const ModelState<S>& state,
-                         const Vec3<S>& n0, NormalEquations<S, 6>& ne) {
-  return algebraic_kernel<WideLaneOps<S, L>, S, 6, false, kCostOnly>(set, model, state, n0, RobustLoss::kNone, S(0),
-                                                                     ne, nullptr);
-}
-
+// The common case (6 parameters, a paraboloid, no robust loss) of
+// algebraic_kernel on the lanes of one vector register, flattened into a
+// function of the instruction set those lanes need.
 template <typename S, bool kCostOnly>
 __attribute__((target("avx512f"), flatten)) bool wide_algebraic_avx512(const PointSet<S>& set,
                                                                      const SurfaceModel<S>& model,
                                                                      const ModelState<S>& state, const Vec3<S>& n0,
                                                                      NormalEquations<S, 6>& ne) {
-  return wide_algebraic_body<S, 64 / static_cast<int>(sizeof(S)), kCostOnly>(set, model, state, n0, ne);
+  return algebraic_kernel<WideLaneOps<S, 64 / static_cast<int>(sizeof(S))>, S, 6, false, kCostOnly>(
+      set, model, state, n0, RobustLoss::kNone, S(0), ne, nullptr);
 }
 
 template <typename S, bool kCostOnly>
 __attribute__((target("avx2,fma"), flatten)) bool wide_algebraic_avx2(const PointSet<S>& set, const SurfaceModel<S>& model,
                                                                 const ModelState<S>& state, const Vec3<S>& n0,
                                                                 NormalEquations<S, 6>& ne) {
-  return wide_algebraic_body<S, 32 / static_cast<int>(sizeof(S)), kCostOnly>(set, model, state, n0, ne);
+  return algebraic_kernel<WideLaneOps<S, 32 / static_cast<int>(sizeof(S))>, S, 6, false, kCostOnly>(
+      set, model, state, n0, RobustLoss::kNone, S(0), ne, nullptr);
 }
 
 /// Runs the kernel at `level` (kAvx2 or kAvx512; the caller handles kBaseline).
