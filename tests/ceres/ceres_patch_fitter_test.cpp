@@ -127,7 +127,7 @@ std::string describe(const FitResult<double>& r) {
 
 /// Kinect noise scaled by `noise_sd` (1 = the Kinect), with 10 % of the
 /// points moved 3 cm * noise_sd behind the surface when a loss is on.
-void run_agreement(CentreMode mode, RobustLoss loss, double noise_sd) {
+void run_agreement(RobustLoss loss, double noise_sd) {
   DisparityRangeError sensor = DisparityRangeError::kinect();
   sensor.disparity_variance_px2 *= noise_sd * noise_sd;
   sensor.pixel_variance_px2 *= noise_sd * noise_sd;
@@ -139,14 +139,14 @@ void run_agreement(CentreMode mode, RobustLoss loss, double noise_sd) {
       if (loss != RobustLoss::kNone) {
         for (int i = 0; i < 6; ++i) s.points[static_cast<std::size_t>(i * 10)] -= c.truth.normal() * 0.03 * noise_sd;
       }
-      const FitOptions o = tight(mode, loss, c.forced);
+      const FitOptions o = tight(CentreMode::kOnNormalLine, loss, c.forced);
       FitWorkspace<double> ws;
       const auto fast = fit_patch<double, double>(Span<const Vec3d>(s.points), Span<const Mat3d>(s.covariances), o, ws);
       CeresFitReport report;
       const auto slow = fit_patch_ceres<double>(Span<const Vec3d>(s.points), Span<const Mat3d>(s.covariances), o,
                                                 tight_ceres(), &report);
       const std::string what = std::string(c.name) + " seed " + std::to_string(seed) + " loss " + to_string(loss) +
-                               (mode == CentreMode::kFree ? " free" : " normal-line") + " [fast " + describe(fast) +
+                               " [fast " + describe(fast) +
                                "; ceres " + describe(slow) + "]";
       // The same start, the same cost: the initial costs are the same sum.
       EXPECT_NEAR(slow.initial_cost, fast.initial_cost, 1e-12 * fast.initial_cost) << what;
@@ -183,36 +183,21 @@ void run_agreement(CentreMode mode, RobustLoss loss, double noise_sd) {
 // parameter, so stopping once the relative decrease is ~1e-15 of a cost of
 // ~30-200 leaves each parameter within ~1e-6 of its standard deviation,
 // somewhat more under a robust loss, where the fast path's reweighting
-// converges linearly. Measured over the 144 cases below: curvature, normal
-// and apex within 1.7e-6 sigma without a loss and 3.4e-6 sigma with one;
-// curvatures within 3.2e-7 (1.2e-6) relative; costs within 8e-14; boundary
-// radii within 7e-7; covariance entries within 3e-5 of their sigmas (free
-// centre under a loss; 3e-7 for least squares on the normal line). The
-// tolerances are therefore in sigmas, 1e-4 of the fit's own standard
-// deviation for curvature, normal and apex (at 1 m that is ~3e-4 1/m,
-// ~2e-6 rad and ~0.3 um), 2e-6 (2e-5 under a loss) relative in curvature,
-// 1e-9 in cost, 1e-5 in radii, 1e-4 of the sigmas in the covariance.
-//
-// Normal line: the Kinect's own noise. Free centre: a tenth of its
-// standard deviation. With the Kinect's noise on a 4 cm patch the free
-// apex is nearly undetermined (sigma_kx 14-110 1/m on the reference patch
-// against 2.8 on the normal line, minima in long flat valleys that the fast
-// path needs 100-500 iterations to cross and Ceres 40-130, and sometimes
-// several minima), so there is no well-defined minimum to compare at.
-TEST(CeresPatchFitter, AgreesWithTheFastSolverOnTheNormalLine) {
-  run_agreement(CentreMode::kOnNormalLine, RobustLoss::kNone, 1.0);
-}
-TEST(CeresPatchFitter, AgreesWithTheFastSolverWithAFreeCentre) {
-  run_agreement(CentreMode::kFree, RobustLoss::kNone, 0.1);
-}
-TEST(CeresPatchFitter, AgreesWithTheFastSolverUnderHuberLoss) {
-  run_agreement(CentreMode::kOnNormalLine, RobustLoss::kHuber, 1.0);
-  run_agreement(CentreMode::kFree, RobustLoss::kHuber, 0.1);
-}
-TEST(CeresPatchFitter, AgreesWithTheFastSolverUnderCauchyLoss) {
-  run_agreement(CentreMode::kOnNormalLine, RobustLoss::kCauchy, 1.0);
-  run_agreement(CentreMode::kFree, RobustLoss::kCauchy, 0.1);
-}
+// converges linearly. Measured when these cases also ran with a free centre
+// (144 cases): curvature, normal and apex within 1.7e-6 sigma without a
+// loss and 3.4e-6 sigma with one; curvatures within 3.2e-7 (1.2e-6)
+// relative; costs within 8e-14; boundary radii within 7e-7; covariance
+// entries within 3e-5 of their sigmas (3e-7 for least squares on the
+// normal line). The tolerances are therefore in sigmas, 1e-4 of the fit's
+// own standard deviation for curvature, normal and apex (at 1 m that is
+// ~3e-4 1/m, ~2e-6 rad and ~0.3 um), 2e-6 (2e-5 under a loss) relative in
+// curvature, 1e-9 in cost, 1e-5 in radii, 1e-4 of the sigmas in the
+// covariance. The Kinect's own noise. (A free centre is refined on the
+// geometric residual, which the Ceres backend does not have: it rejects
+// the option, see InvalidOptionsNameTheField.)
+TEST(CeresPatchFitter, AgreesWithTheFastSolverOnTheNormalLine) { run_agreement(RobustLoss::kNone, 1.0); }
+TEST(CeresPatchFitter, AgreesWithTheFastSolverUnderHuberLoss) { run_agreement(RobustLoss::kHuber, 1.0); }
+TEST(CeresPatchFitter, AgreesWithTheFastSolverUnderCauchyLoss) { run_agreement(RobustLoss::kCauchy, 1.0); }
 
 // ---- Report, cost convention, defaults, silence. -------------------------
 
@@ -372,6 +357,7 @@ TEST(CeresPatchFitterBadInput, InvalidOptionsNameTheField) {
   add("max_iterations", [](FitOptions& o) { o.max_iterations = 0; }, none_ceres);
   add("initial_lambda", [](FitOptions& o) { o.initial_lambda = 0; }, none_ceres);
   add("residual", [](FitOptions& o) { o.residual = ResidualKind::kGeometric; }, none_ceres);
+  add("centre", [](FitOptions& o) { o.centre = CentreMode::kFree; }, none_ceres);
   add("linear_solver", none_fit, [](CeresFitOptions& c) { c.linear_solver = ceres::SPARSE_SCHUR; });
   add("gradient_tolerance", none_fit, [](CeresFitOptions& c) { c.gradient_tolerance = -1; });
   add("num_threads", none_fit, [](CeresFitOptions& c) { c.num_threads = 0; });

@@ -1,5 +1,7 @@
 #include "cpatch/fit/patch_fitter.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <random>
@@ -90,6 +92,65 @@ TEST(FitPatch, FreeCentreRecoversFromRandomSamples) {
   EXPECT_NEAR(r.patch.surface().ky(), 20.0, 1e-8);
   EXPECT_LT(angle_between(r.patch.normal(), truth.normal()), 1e-9);
   EXPECT_LT((r.patch.center() - truth.center()).norm(), 1e-10);
+}
+
+TEST(FitPatch, FreeCentreOnNoisyNeighbourhoodsIsAsGoodAsTheNormalLine) {
+  // 200 reference neighbourhoods (50 points, Kinect noise at 1 m): uniform
+  // over the bound, so the normal line through the centroid passes near the
+  // apex and both modes estimate the same patch. Measured: 196 of 200 free
+  // fits usable, 2 at max_iterations, median apex error 3.9 mm (3.8 on the
+  // normal line), median curvature error 3.6 1/m (3.5). Before the free
+  // apex was released from the normal-line fit on the geometric residual:
+  // 151 at max_iterations and a median apex error of 23 mm.
+  const Patchd truth = reference_patch();
+  const auto neighbourhoods = testing::reference_neighbourhoods(50, 200);
+  FitWorkspace<double> ws;
+  std::vector<double> apex_error[2], k_error[2];
+  int usable = 0, max_iterations = 0;
+  for (const auto& s : neighbourhoods) {
+    for (int mode = 0; mode < 2; ++mode) {
+      FitOptions o;
+      o.centre = mode == 1 ? CentreMode::kFree : CentreMode::kOnNormalLine;
+      const auto r = fit_patch<double, double>(Span<const Vec3d>(s.points), Span<const Mat3d>(s.covariances), o, ws);
+      if (mode == 1) {
+        usable += r.ok() ? 1 : 0;
+        max_iterations += r.status == FitStatus::kMaxIterations ? 1 : 0;
+        if (!r.ok()) {
+          EXPECT_EQ(r.status, FitStatus::kDegenerate) << r.message;
+        }
+      }
+      if (!r.ok()) continue;
+      apex_error[mode].push_back((r.patch.center() - truth.center()).norm());
+      k_error[mode].push_back(std::hypot(r.patch.surface().kx() - 8.0, r.patch.surface().ky() - 20.0));
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  EXPECT_GE(usable, 190);
+  EXPECT_LE(max_iterations, 10);
+  EXPECT_LT(median(apex_error[1]), 1.2 * median(apex_error[0]));
+  EXPECT_LT(median(apex_error[1]), 0.005);
+  EXPECT_LT(median(k_error[1]), 1.2 * median(k_error[0]));
+}
+
+TEST(FitPatchBadInput, FreeApexOutsideThePointsIsDegenerate) {
+  // Exact samples of a paraboloid's flank, 10 cm from its apex: the free
+  // apex runs to the true one, outside the 4 cm square of points.
+  const Patchd truth = posed(Surface<double>::elliptic_paraboloid(8, 20), Bound<double>::ellipse(0.2, 0.2));
+  std::vector<Vec3d> pts;
+  for (int i = -4; i <= 4; ++i) {
+    for (int j = -4; j <= 4; ++j) pts.push_back(truth.point_at(0.1 + 0.005 * i, 0.005 * j));
+  }
+  FitOptions o;
+  o.centre = CentreMode::kFree;
+  o.max_iterations = 1000;  // the crawl along the flank takes a few hundred steps
+  const auto r = fit(pts, o);
+  EXPECT_EQ(r.status, FitStatus::kDegenerate);
+  EXPECT_NE(r.message.find("free apex left the points"), std::string::npos) << r.message;
+  // On the normal line the same points give a patch.
+  EXPECT_TRUE(fit(pts).ok());
 }
 
 TEST(FitPatch, NormalLineFitDescribesTheSurfaceAtItsApex) {

@@ -101,7 +101,7 @@ TEST_P(FitProperty, InvariantUnderRigidMotions) {
     const FitResult<double> b = fit(moved, om);
     // Kinect noise at up to 2 m is a quarter of a 3 cm patch's radius: with
     // unit weights some of these patches are not determined (the cost falls
-    // toward infinite curvature; 7 of 40 on the normal line, 15 of 40 with
+    // toward infinite curvature; 7 of 40 on the normal line, 16 of 40 with
     // the free centre's two more degrees of freedom). Both frames must
     // then say so.
     if (!a.ok()) {

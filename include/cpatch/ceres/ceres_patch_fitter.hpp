@@ -35,7 +35,8 @@
 /// Nothing is printed: Solver::Options::logging_type is SILENT, options are
 /// checked with Solver::Options::IsValid before ceres::Solve (which would
 /// log invalid ones through glog), and the summaries go to CeresFitReport.
-/// Not supported: FitOptions::residual = kGeometric (kInvalidOptions).
+/// Not supported (kInvalidOptions): FitOptions::residual = kGeometric, and
+/// CentreMode::kFree, which the fast path refines on the geometric residual.
 /// Thread safety: reentrant; each call builds its own problem.
 
 #include <algorithm>
@@ -121,6 +122,12 @@ inline bool ceres_options_ok(const FitOptions& o, const CeresFitOptions& c, std:
   if (!o.validate(why) || !c.validate(why)) return false;
   if (o.residual != ResidualKind::kAlgebraic) {
     *why = std::string("FitOptions.residual = ") + to_string(o.residual) + ", the Ceres backend supports algebraic";
+    return false;
+  }
+  if (o.centre != CentreMode::kOnNormalLine) {
+    // The fast path refines a free apex on the geometric residual, which
+    // this backend does not have.
+    *why = "FitOptions.centre = free, the Ceres backend fits the apex on the normal line";
     return false;
   }
   std::string ceres_why;
@@ -376,8 +383,7 @@ FitResult<double> fit_patch_ceres_impl(Span<const Vec3<P>> points, Span<const Ma
   }
   std::vector<ceres::Solver::Summary> local;
   std::vector<ceres::Solver::Summary>& solves = report ? report->solves : local;
-  return o.centre == CentreMode::kOnNormalLine ? ceres_fit_gathered<6>(ws, plane, o, c, skipped, solves)
-                                               : ceres_fit_gathered<8>(ws, plane, o, c, skipped, solves);
+  return ceres_fit_gathered<6>(ws, plane, o, c, skipped, solves);  // ceres_options_ok admits only the normal line
 }
 
 }  // namespace detail

@@ -36,9 +36,13 @@ enum class CentreMode {
   /// The apex moves only along the normal line through the weighted centroid
   /// (the well-posed 6-parameter form of the references).
   kOnNormalLine,
-  /// The apex moves freely in 3D (8 parameters). Directions along which the
-  /// surface is invariant (in-plane for planes, along a cylinder's axis) are
-  /// held fixed so the problem stays well posed.
+  /// The apex moves freely in 3D (8 parameters), from the normal-line fit:
+  /// the type is decided there, then the apex is released and refined on
+  /// the geometric residual whatever `residual` says (the algebraic one's
+  /// minimum slides a free apex over the surface). Directions along which
+  /// the surface is invariant (in-plane for planes, along a cylinder's axis)
+  /// are held fixed. An apex that ends outside the points gives kDegenerate.
+  /// The Ceres backend does not offer it.
   kFree,
 };
 

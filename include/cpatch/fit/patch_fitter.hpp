@@ -8,8 +8,9 @@
 /// 2. weighted plane: centroid and smallest-eigenvalue normal, toward the viewpoint;
 /// 3. closed-form start from a weighted height-field quadric (quadric_initialisation.hpp);
 /// 4. weighted Levenberg-Marquardt with the exact analytic Jacobian, the apex
-///    on the normal line through the centroid (or free);
+///    on the normal line through the centroid;
 /// 5. automatic type: the scale-aware rule, then a refit in the reduced form;
+///    with CentreMode::kFree, the apex then released in 3D (release_centre);
 /// 6. canonical frame (|kx| <= |ky|), normal toward the viewpoint, boundary
 ///    from moments, parameter covariance.
 ///
@@ -293,7 +294,7 @@ FitResult<S> curvature_runaway(const ModelState<S>& s, S radius, const FitOption
   return r;
 }
 
-template <typename S, int P>
+template <typename S>
 FitResult<S> fit_gathered(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, const FitOptions& o, int skipped);
 
 }  // namespace detail
@@ -352,8 +353,7 @@ FitResult<S> fit_patch_impl(Span<const Vec3<P>> points, Span<const Mat3<S>> cova
                           std::to_string(o.min_spread_ratio) + ")",
                       used, skipped);
   }
-  return o.centre == CentreMode::kOnNormalLine ? fit_gathered<S, 6>(ws, plane, o, skipped)
-                                               : fit_gathered<S, 8>(ws, plane, o, skipped);
+  return fit_gathered<S>(ws, plane, o, skipped);
 }
 
 /// Runs LM for `model` from `state` (normal equations evaluated inside).
@@ -407,31 +407,64 @@ FitResult<S> finish_patch(FitWorkspace<S>& ws, ModelState<S> state, Eigen::Matri
   return r;
 }
 
-template <typename S, int P>
-FitResult<S> fit_gathered(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, const FitOptions& o, int skipped) {
+/// A solved model before its last steps (finish_patch).
+template <typename S>
+struct SolvedModel {
+  ModelState<S> state;
+  SurfaceType type = SurfaceType::kEllipticParaboloid;
+  Eigen::Matrix<S, 8, 8> cov = Eigen::Matrix<S, 8, 8>::Zero();
+  LmTermination termination = LmTermination::kMaxIterations;
+  S initial_cost = S(0), final_cost = S(0);
+  int iterations = 0;
+  int parameters = 0;  ///< free parameters of the last solve
+};
+
+template <typename S>
+int free_parameters(const SurfaceModel<S>& model) {
+  int n = 0;
+  for (const bool f : model.free) n += f ? 1 : 0;
+  return n;
+}
+
+/// The automatic label of a general paraboloid from its curvature signs
+/// (compared directly: kx * ky underflows for tiny float curvatures).
+template <typename S>
+SurfaceType paraboloid_label(SurfaceType type, const ModelState<S>& s) {
+  if (type != SurfaceType::kEllipticParaboloid && type != SurfaceType::kHyperbolicParaboloid) return type;
+  return (s.k.x() > S(0)) != (s.k.y() > S(0)) ? SurfaceType::kHyperbolicParaboloid : SurfaceType::kEllipticParaboloid;
+}
+
+/// The well-posed fit, apex on the normal line through the centroid: LM,
+/// the automatic type decision and the reduced refit. False with `failed`
+/// set when the points do not determine the patch.
+template <typename S>
+bool solve_on_normal_line(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, const FitOptions& o, int skipped,
+                          SolvedModel<S>& m, FitResult<S>& failed) {
   const int n = ws.points.size;
   const Vec3<S> n0 = plane.normal();
-  const Vec3<S> viewpoint = o.viewpoint.cast<S>() - ws.points.origin;
   const bool automatic = !o.surface_type.has_value();
   SurfaceType type = o.surface_type.value_or(SurfaceType::kEllipticParaboloid);
-  SurfaceModel<S> model = surface_model<S>(type, o.centre);
-  ModelState<S> state = quadric_initial_state(ws.points, plane, model);
-  local_coordinates(ws.points, state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
+  SurfaceModel<S> model = surface_model<S>(type, CentreMode::kOnNormalLine);
+  m.state = quadric_initial_state(ws.points, plane, model);
+  local_coordinates(ws.points, m.state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
   S radius = std::max(span_radius(ws.scratch, n), S(1e-6));
 
-  NormalEquations<S, P> ne;
+  NormalEquations<S, 6> ne;
   LmSummary<S> summary;
-  Eigen::Matrix<S, 8, 8> cov;
-  if (!solve_model<S, P>(ws, model, n0, o, radius, o.max_iterations, state, ne, summary, cov)) {
-    return failure<S>(FitStatus::kNumericalFailure, "the weighted cost is not finite at the initial patch", n, skipped);
+  if (!solve_model<S, 6>(ws, model, n0, o, radius, o.max_iterations, m.state, ne, summary, m.cov)) {
+    failed = failure<S>(FitStatus::kNumericalFailure, "the weighted cost is not finite at the initial patch", n, skipped);
+    return false;
   }
-  const S initial_cost = summary.initial_cost;
-  int iterations = summary.iterations;
-  if (ran_toward_curvature_limit(state, radius, o)) return curvature_runaway(state, radius, o, n, skipped, iterations);
-  swap_to_canonical(state, cov);
+  m.initial_cost = summary.initial_cost;
+  m.iterations = summary.iterations;
+  if (ran_toward_curvature_limit(m.state, radius, o)) {
+    failed = curvature_runaway(m.state, radius, o, n, skipped, m.iterations);
+    return false;
+  }
+  swap_to_canonical(m.state, m.cov);
 
   if (automatic) {
-    local_coordinates(ws.points, state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
+    local_coordinates(ws.points, m.state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
     radius = std::max(span_radius(ws.scratch, n), S(1e-6));
     Vec2<S> sigma = Vec2<S>::Zero();
     if (o.compute_covariance && n > 6) {
@@ -439,41 +472,128 @@ FitResult<S> fit_gathered(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, co
       // unknown or wrong covariance scale (no covariances given: unit
       // weights) does not decide the type.
       const S chi2 = ne.cost / S(n - 6);
-      sigma = (chi2 * Vec2<S>(cov(kCovKx, kCovKx), cov(kCovKy, kCovKy))).cwiseMax(S(0)).cwiseSqrt();
+      sigma = (chi2 * Vec2<S>(m.cov(kCovKx, kCovKx), m.cov(kCovKy, kCovKy))).cwiseMax(S(0)).cwiseSqrt();
     }
-    type = decide_surface_type(state.k.x(), state.k.y(), radius, S(o.type_tolerance), sigma,
+    type = decide_surface_type(m.state.k.x(), m.state.k.y(), radius, S(o.type_tolerance), sigma,
                                S(o.type_significance));
     if (type != SurfaceType::kEllipticParaboloid && type != SurfaceType::kHyperbolicParaboloid) {
       // Refit in the reduced form from the projected curvatures.
-      model = surface_model<S>(type, o.centre);
-      const S kx = state.k.x(), ky = state.k.y();
-      state.k = type == SurfaceType::kPlane ? Vec3<S>::Zero()
-                : type == SurfaceType::kCircularParaboloid ? Vec3<S>(S(0.5) * (kx + ky), S(0.5) * (kx + ky), S(0))
-                                                           : Vec3<S>(S(0), ky, S(0));
-      const int budget = std::max(1, o.max_iterations - iterations);
-      if (!solve_model<S, P>(ws, model, n0, o, radius, budget, state, ne, summary, cov)) {
-        return failure<S>(FitStatus::kNumericalFailure, "the weighted cost is not finite in the reduced refit", n,
-                          skipped);
+      model = surface_model<S>(type, CentreMode::kOnNormalLine);
+      const S kx = m.state.k.x(), ky = m.state.k.y();
+      m.state.k = type == SurfaceType::kPlane ? Vec3<S>::Zero()
+                  : type == SurfaceType::kCircularParaboloid ? Vec3<S>(S(0.5) * (kx + ky), S(0.5) * (kx + ky), S(0))
+                                                             : Vec3<S>(S(0), ky, S(0));
+      const int budget = std::max(1, o.max_iterations - m.iterations);
+      if (!solve_model<S, 6>(ws, model, n0, o, radius, budget, m.state, ne, summary, m.cov)) {
+        failed = failure<S>(FitStatus::kNumericalFailure, "the weighted cost is not finite in the reduced refit", n,
+                            skipped);
+        return false;
       }
-      iterations += summary.iterations;
-      if (ran_toward_curvature_limit(state, radius, o)) {
-        return curvature_runaway(state, radius, o, n, skipped, iterations);
+      m.iterations += summary.iterations;
+      if (ran_toward_curvature_limit(m.state, radius, o)) {
+        failed = curvature_runaway(m.state, radius, o, n, skipped, m.iterations);
+        return false;
       }
     }
   }
-  if (!curvatures_fit_type(type, state.k.x(), state.k.y())) {
-    return failure<S>(FitStatus::kDegenerate,
-                      std::string("the points do not fit the forced type ") + to_string(type) + ": kx = " +
-                          std::to_string(state.k.x()) + ", ky = " + std::to_string(state.k.y()) + " 1/m",
-                      n, skipped);
+  if (!curvatures_fit_type(type, m.state.k.x(), m.state.k.y())) {
+    failed = failure<S>(FitStatus::kDegenerate,
+                        std::string("the points do not fit the forced type ") + to_string(type) + ": kx = " +
+                            std::to_string(m.state.k.x()) + ", ky = " + std::to_string(m.state.k.y()) + " 1/m",
+                        n, skipped);
+    return false;
   }
-  if (automatic && type == SurfaceType::kEllipticParaboloid && state.k.x() * state.k.y() < S(0)) {
-    type = SurfaceType::kHyperbolicParaboloid;
+  m.type = automatic ? paraboloid_label(type, m.state) : type;
+  m.termination = summary.termination;
+  m.final_cost = summary.final_cost;
+  m.parameters = free_parameters(model);
+  return true;
+}
+
+/// CentreMode::kFree: the apex released in 3D, starting from the
+/// normal-line solution of the decided type, on the geometric residual.
+/// - Released from the start, the 8-parameter problem is nearly singular
+///   for a small noisy patch (an apex sliding over the surface, the normal
+///   following its slope, barely changes the cost): LM crawled to
+///   max_iterations in three fits of four, and the type decision on the
+///   inflated curvature variances turned curved patches into planes.
+/// - The algebraic residual's weights depend on the frame's tilt, and with
+///   the apex free its minimum slides the apex away over the surface: on
+///   the reference neighbourhoods (50 points, Kinect noise) the median apex
+///   error was 23 mm on a 4 cm patch, against 3.9 mm geometric, as on the
+///   normal line.
+/// An apex that still ends outside the points' footprint describes none of
+/// them (a patch is bounded about its apex): the fit is then degenerate.
+template <typename S>
+bool release_centre(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, const FitOptions& o, int skipped,
+                    SolvedModel<S>& m, FitResult<S>& failed) {
+  const int n = ws.points.size;
+  const SurfaceModel<S> model = surface_model<S>(m.type, CentreMode::kFree);
+  local_coordinates(ws.points, m.state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
+  const S radius = std::max(span_radius(ws.scratch, n), S(1e-6));
+  NormalEquations<S, 8> ne;
+  LmSummary<S> summary;
+  const int budget = std::max(1, o.max_iterations - m.iterations);
+  FitOptions geometric = o;
+  geometric.residual = ResidualKind::kGeometric;
+  if (!solve_model<S, 8>(ws, model, plane.normal(), geometric, radius, budget, m.state, ne, summary, m.cov)) {
+    failed = failure<S>(FitStatus::kNumericalFailure, "the weighted cost is not finite with the centre released", n,
+                        skipped);
+    return false;
   }
-  int parameters = 0;
-  for (int j = 0; j < P; ++j) parameters += model.free[j] ? 1 : 0;
-  return finish_patch<S>(ws, state, cov, type, viewpoint, o, summary.termination, initial_cost, summary.final_cost,
-                         iterations, skipped, parameters);
+  m.iterations += summary.iterations;
+  if (ran_toward_curvature_limit(m.state, radius, o)) {
+    failed = curvature_runaway(m.state, radius, o, n, skipped, m.iterations);
+    return false;
+  }
+  swap_to_canonical(m.state, m.cov);
+  // The apex against the points' footprint in the patch plane: their
+  // centroid's offset from it, and their spread about that centroid (the
+  // radius of a uniformly covered disk, as span_radius).
+  local_coordinates(ws.points, m.state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
+  const S mx = ws.scratch.xl.head(n).mean(), my = ws.scratch.yl.head(n).mean();
+  const S offset = std::sqrt(mx * mx + my * my);
+  const S spread = std::sqrt(std::max(S(0), S(2) * ((ws.scratch.xl.head(n).square() + ws.scratch.yl.head(n).square()).mean() -
+                                                    offset * offset)));
+  if (!(offset <= spread)) {
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "the free apex left the points: %.3g mm from their centroid, beyond the %.3g mm they span; a "
+                  "patch is bounded about its apex, so this one would describe none of them (CentreMode::kOnNormalLine "
+                  "keeps the apex among them)",
+                  1000.0 * double(offset), 1000.0 * double(spread));
+    failed = failure<S>(FitStatus::kDegenerate, text, n, skipped);
+    failed.iterations = m.iterations;
+    return false;
+  }
+  if (!curvatures_fit_type(m.type, m.state.k.x(), m.state.k.y())) {
+    if (o.surface_type.has_value() || (m.type != SurfaceType::kEllipticParaboloid &&
+                                        m.type != SurfaceType::kHyperbolicParaboloid)) {
+      failed = failure<S>(FitStatus::kDegenerate,
+                          std::string("with the centre released, the points do not fit the type ") + to_string(m.type) +
+                              ": kx = " + std::to_string(m.state.k.x()) + ", ky = " + std::to_string(m.state.k.y()) +
+                              " 1/m",
+                          n, skipped);
+      failed.iterations = m.iterations;
+      return false;
+    }
+  }
+  if (!o.surface_type.has_value()) m.type = paraboloid_label(m.type, m.state);
+  m.termination = summary.termination;
+  m.final_cost = summary.final_cost;
+  m.parameters = free_parameters(model);
+  return true;
+}
+
+template <typename S>
+FitResult<S> fit_gathered(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, const FitOptions& o, int skipped) {
+  SolvedModel<S> m;
+  FitResult<S> failed;
+  if (!solve_on_normal_line(ws, plane, o, skipped, m, failed)) return failed;
+  if (o.centre == CentreMode::kFree && !release_centre(ws, plane, o, skipped, m, failed)) return failed;
+  const Vec3<S> viewpoint = o.viewpoint.cast<S>() - ws.points.origin;
+  return finish_patch<S>(ws, m.state, m.cov, m.type, viewpoint, o, m.termination, m.initial_cost, m.final_cost,
+                         m.iterations, skipped, m.parameters);
 }
 
 }  // namespace detail
