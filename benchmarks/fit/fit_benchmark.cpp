@@ -13,7 +13,7 @@ namespace {
 // ellipse-bounded elliptic paraboloid of radius 4 cm with Kinect covariance
 // weights at about 1 m, 64 noisy neighbourhoods.
 template <typename S>
-void BM_Fit(benchmark::State& state) {
+void fit_reference(benchmark::State& state, CentreMode centre) {
   const int n = static_cast<int>(state.range(0));
   const auto data = testing::reference_neighbourhoods(n);
   std::vector<std::vector<Vec3<S>>> pts(data.size());
@@ -26,6 +26,7 @@ void BM_Fit(benchmark::State& state) {
   }
   FitWorkspace<S> ws;
   FitOptions o;
+  o.centre = centre;
   std::size_t i = 0, iterations = 0;
   for (auto _ : state) {
     const auto r = fit_patch<S, S>(Span<const Vec3<S>>(pts[i]), Span<const Mat3<S>>(cov[i]), o, ws);
@@ -35,8 +36,18 @@ void BM_Fit(benchmark::State& state) {
   }
   state.counters["lm_iterations"] = benchmark::Counter(double(iterations), benchmark::Counter::kAvgIterations);
 }
+
+template <typename S>
+void BM_Fit(benchmark::State& state) {
+  fit_reference<S>(state, CentreMode::kOnNormalLine);
+}
 BENCHMARK_TEMPLATE(BM_Fit, double)->Name("BM_Fit")->Arg(20)->Arg(50)->Arg(100)->Arg(200);
 BENCHMARK_TEMPLATE(BM_Fit, float)->Name("BM_Fit_float")->Arg(50);
+
+// The same fits with a free apex (CentreMode::kFree: the normal-line fit,
+// then the apex released on the geometric residual).
+void BM_Fit_FreeCentre(benchmark::State& state) { fit_reference<double>(state, CentreMode::kFree); }
+BENCHMARK(BM_Fit_FreeCentre)->Arg(50);
 
 // BM_Fit/50 with the kernels capped at a level (simd_level.hpp), the
 // second argument: 0 baseline, 1 AVX2, 2 AVX-512 (capped at what the CPU

@@ -434,6 +434,27 @@ SurfaceType paraboloid_label(SurfaceType type, const ModelState<S>& s) {
   return (s.k.x() > S(0)) != (s.k.y() > S(0)) ? SurfaceType::kHyperbolicParaboloid : SurfaceType::kEllipticParaboloid;
 }
 
+/// One LM solve of a fit in progress, from m.state on `model`, its
+/// iterations counted in m; false with `failed` set when the cost is not
+/// finite (`where` says which solve) or the curvature ran to the limit.
+template <typename S, int P>
+bool solve_stage(FitWorkspace<S>& ws, const SurfaceModel<S>& model, const Vec3<S>& n0, const FitOptions& o, S radius,
+                 int budget, const char* where, int skipped, SolvedModel<S>& m, NormalEquations<S, P>& ne,
+                 LmSummary<S>& summary, FitResult<S>& failed) {
+  const int n = ws.points.size;
+  if (!solve_model<S, P>(ws, model, n0, o, radius, budget, m.state, ne, summary, m.cov)) {
+    failed = failure<S>(FitStatus::kNumericalFailure, std::string("the weighted cost is not finite ") + where, n,
+                        skipped);
+    return false;
+  }
+  m.iterations += summary.iterations;
+  if (ran_toward_curvature_limit(m.state, radius, o)) {
+    failed = curvature_runaway(m.state, radius, o, n, skipped, m.iterations);
+    return false;
+  }
+  return true;
+}
+
 /// The well-posed fit, apex on the normal line through the centroid: LM,
 /// the automatic type decision and the reduced refit. False with `failed`
 /// set when the points do not determine the patch.
@@ -451,16 +472,11 @@ bool solve_on_normal_line(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, co
 
   NormalEquations<S, 6> ne;
   LmSummary<S> summary;
-  if (!solve_model<S, 6>(ws, model, n0, o, radius, o.max_iterations, m.state, ne, summary, m.cov)) {
-    failed = failure<S>(FitStatus::kNumericalFailure, "the weighted cost is not finite at the initial patch", n, skipped);
+  if (!solve_stage<S, 6>(ws, model, n0, o, radius, o.max_iterations, "at the initial patch", skipped, m, ne, summary,
+                         failed)) {
     return false;
   }
   m.initial_cost = summary.initial_cost;
-  m.iterations = summary.iterations;
-  if (ran_toward_curvature_limit(m.state, radius, o)) {
-    failed = curvature_runaway(m.state, radius, o, n, skipped, m.iterations);
-    return false;
-  }
   swap_to_canonical(m.state, m.cov);
 
   if (automatic) {
@@ -484,14 +500,7 @@ bool solve_on_normal_line(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, co
                   : type == SurfaceType::kCircularParaboloid ? Vec3<S>(S(0.5) * (kx + ky), S(0.5) * (kx + ky), S(0))
                                                              : Vec3<S>(S(0), ky, S(0));
       const int budget = std::max(1, o.max_iterations - m.iterations);
-      if (!solve_model<S, 6>(ws, model, n0, o, radius, budget, m.state, ne, summary, m.cov)) {
-        failed = failure<S>(FitStatus::kNumericalFailure, "the weighted cost is not finite in the reduced refit", n,
-                            skipped);
-        return false;
-      }
-      m.iterations += summary.iterations;
-      if (ran_toward_curvature_limit(m.state, radius, o)) {
-        failed = curvature_runaway(m.state, radius, o, n, skipped, m.iterations);
+      if (!solve_stage<S, 6>(ws, model, n0, o, radius, budget, "in the reduced refit", skipped, m, ne, summary, failed)) {
         return false;
       }
     }
@@ -536,14 +545,8 @@ bool release_centre(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, const Fi
   const int budget = std::max(1, o.max_iterations - m.iterations);
   FitOptions geometric = o;
   geometric.residual = ResidualKind::kGeometric;
-  if (!solve_model<S, 8>(ws, model, plane.normal(), geometric, radius, budget, m.state, ne, summary, m.cov)) {
-    failed = failure<S>(FitStatus::kNumericalFailure, "the weighted cost is not finite with the centre released", n,
-                        skipped);
-    return false;
-  }
-  m.iterations += summary.iterations;
-  if (ran_toward_curvature_limit(m.state, radius, o)) {
-    failed = curvature_runaway(m.state, radius, o, n, skipped, m.iterations);
+  if (!solve_stage<S, 8>(ws, model, plane.normal(), geometric, radius, budget, "with the centre released", skipped, m,
+                         ne, summary, failed)) {
     return false;
   }
   swap_to_canonical(m.state, m.cov);
