@@ -50,18 +50,24 @@ TEST(Allocation, AWarmSingleThreadedCallAllocatesNothing) {
 }
 
 TEST(Allocation, ThreadsCostTheSameForAnyNumberOfPatches) {
-  const Input small = input(10), large = input(40);
+  const Input small = input(10), large = input(200);
   BatchLocalizer<double, float> localizer;
   BatchLocalizationResult<double> r;
   BatchLocalizationOptions o;
   o.threads = 2;
-  localizer.localize(large.points, DisparityRangeError::kinect(), large.neighbourhoods, o, &r);  // warm both workers
+  // Warm both workers. Each call starts its thread anew, and which worker
+  // takes which neighbourhood depends on when that thread starts: a worker
+  // allocates on its own first fit. With 40 neighbourhoods, a thread that
+  // started late under a loaded ctest -j2 once got none in the warm-up and
+  // its first in the measured call (a CI run: 2 against 3). 200 take about
+  // a millisecond, far longer than a thread takes to start; five calls.
+  for (int k = 0; k < 5; ++k) localizer.localize(large.points, DisparityRangeError::kinect(), large.neighbourhoods, o, &r);
   localizer.localize(small.points, DisparityRangeError::kinect(), small.neighbourhoods, o, &r);
   const long a = allocations_in([&] { localizer.localize(small.points, DisparityRangeError::kinect(), small.neighbourhoods, o, &r); });
   ASSERT_EQ(r.fitted, 10);
   localizer.localize(large.points, DisparityRangeError::kinect(), large.neighbourhoods, o, &r);
   const long b = allocations_in([&] { localizer.localize(large.points, DisparityRangeError::kinect(), large.neighbourhoods, o, &r); });
-  ASSERT_EQ(r.fitted, 40);
+  ASSERT_EQ(r.fitted, 200);
   EXPECT_EQ(a, b);
   EXPECT_LE(a, 4);  // the vector of one std::thread and the thread's state
   EXPECT_GT(a, 0);  // the counter works
