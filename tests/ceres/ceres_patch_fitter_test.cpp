@@ -237,6 +237,39 @@ TEST(CeresPatchFitter, AutomaticTypeRefitsInTheReducedForm) {
   EXPECT_EQ(r.parameters, 5);
 }
 
+// The type decision is the fast path's, the curvature sigmas included: on
+// a flat 4 cm patch with Kinect noise the measured |k| of a few 1/m is far
+// above the tolerance (|k| r < 0.02, 0.5 1/m) and only the significance
+// test calls it a plane. A curved patch stays curved.
+TEST(CeresPatchFitter, AutomaticTypeIsTheFastPathsOnNoisyPatches) {
+  const SensorModel kinect = DisparityRangeError::kinect();
+  FitWorkspace<double> ws;
+  const Patchd flat = posed(Surface<double>::plane(), Bound<double>::ellipse(0.04, 0.04));
+  const Patchd curved = posed(Surface<double>::elliptic_paraboloid(15, 25), Bound<double>::ellipse(0.04, 0.04));
+  int planes = 0, elliptic = 0, same = 0;
+  for (int t = 0; t < 100; ++t) {
+    for (const bool is_flat : {true, false}) {
+      const auto s = sample_patch(is_flat ? flat : curved, 80, 300 + t, &kinect);
+      const auto c = fit_patch_ceres<double>(Span<const Vec3d>(s.points), Span<const Mat3d>(s.covariances),
+                                             FitOptions{}, CeresFitOptions{});
+      const auto f = fit_patch<double, double>(Span<const Vec3d>(s.points), Span<const Mat3d>(s.covariances),
+                                               FitOptions{}, ws);
+      ASSERT_TRUE(c.ok() && f.ok()) << c.message << f.message;
+      const SurfaceType type = c.patch.surface().type();
+      same += type == f.patch.surface().type();
+      (is_flat ? planes : elliptic) += type == (is_flat ? SurfaceType::kPlane : SurfaceType::kEllipticParaboloid);
+    }
+  }
+  // Both backends call 74 of the flat patches planes at this pose (both
+  // curvatures within 2 sigma of zero; the tolerance alone called 1 a plane).
+  EXPECT_GE(planes, 65);
+  EXPECT_GE(elliptic, 95);
+  // Default tolerances stop both solvers within ~1e-3 sigma of the minimum:
+  // only a patch within that of the 2 sigma line could go either way
+  // (measured: all 200 agree; 127 did under the old rule).
+  EXPECT_GE(same, 198);
+}
+
 TEST(CeresPatchFitter, SensorModelOverloadAndFloatPoints) {
   const SensorModel kinect = DisparityRangeError::kinect();
   const auto s = sample_patch(reference_patch(), 50, 8, &kinect);

@@ -55,17 +55,15 @@ TEST(Allocation, ThreadsCostTheSameForAnyNumberOfPatches) {
   BatchLocalizationResult<double> r;
   BatchLocalizationOptions o;
   o.threads = 2;
-  // Warm both workers. Each call starts its thread anew, and which worker
-  // takes which neighbourhood depends on when that thread starts: a worker
-  // allocates on its own first fit. With 40 neighbourhoods, a thread that
-  // started late under a loaded ctest -j2 once got none in the warm-up and
-  // its first in the measured call (a CI run: 2 against 3). 200 take about
-  // a millisecond, far longer than a thread takes to start; five calls.
-  for (int k = 0; k < 5; ++k) localizer.localize(large.points, DisparityRangeError::kinect(), large.neighbourhoods, o, &r);
-  localizer.localize(small.points, DisparityRangeError::kinect(), small.neighbourhoods, o, &r);
+  // One warm-up call: the workers, their buffers and the output vector.
+  // Which worker fits which neighbourhood depends on when the second thread
+  // starts (under a loaded ctest -j2 it may fit none); the localizer grows
+  // every worker for the largest neighbourhood before the threads start, so
+  // a worker that has not fitted yet does not allocate in a later call.
+  localizer.localize(large.points, DisparityRangeError::kinect(), large.neighbourhoods, o, &r);
+  ASSERT_EQ(r.fitted, 200);
   const long a = allocations_in([&] { localizer.localize(small.points, DisparityRangeError::kinect(), small.neighbourhoods, o, &r); });
   ASSERT_EQ(r.fitted, 10);
-  localizer.localize(large.points, DisparityRangeError::kinect(), large.neighbourhoods, o, &r);
   const long b = allocations_in([&] { localizer.localize(large.points, DisparityRangeError::kinect(), large.neighbourhoods, o, &r); });
   ASSERT_EQ(r.fitted, 200);
   EXPECT_EQ(a, b);

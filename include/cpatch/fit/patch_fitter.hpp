@@ -52,6 +52,13 @@ template <typename S>
 struct FitWorkspace {
   PointSet<S> points;
   ResidualScratch<S> scratch;
+
+  /// Grows the buffers for fits of up to `max_points` points, so that no
+  /// fit of that size allocates (a fit grows them on demand otherwise).
+  void reserve(int max_points) {
+    points.reserve(std::max(max_points, 1));
+    scratch.reserve(max_points);
+  }
 };
 
 namespace detail {
@@ -482,14 +489,9 @@ bool solve_on_normal_line(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, co
   if (automatic) {
     local_coordinates(ws.points, m.state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
     radius = std::max(span_radius(ws.scratch, n), S(1e-6));
-    Vec2<S> sigma = Vec2<S>::Zero();
-    if (o.compute_covariance && n > 6) {
-      // Scaled by the observed scatter (reduced chi-square), so that an
-      // unknown or wrong covariance scale (no covariances given: unit
-      // weights) does not decide the type.
-      const S chi2 = ne.cost / S(n - 6);
-      sigma = (chi2 * Vec2<S>(m.cov(kCovKx, kCovKx), m.cov(kCovKy, kCovKy))).cwiseMax(S(0)).cwiseSqrt();
-    }
+    const Vec2<S> sigma = o.compute_covariance
+                              ? curvature_sigmas(m.cov(kCovKx, kCovKx), m.cov(kCovKy, kCovKy), ne.cost, n, 6)
+                              : Vec2<S>::Zero();
     type = decide_surface_type(m.state.k.x(), m.state.k.y(), radius, S(o.type_tolerance), sigma,
                                S(o.type_significance));
     if (type != SurfaceType::kEllipticParaboloid && type != SurfaceType::kHyperbolicParaboloid) {
@@ -551,13 +553,12 @@ bool release_centre(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, const Fi
   }
   swap_to_canonical(m.state, m.cov);
   // The apex against the points' footprint in the patch plane: their
-  // centroid's offset from it, and their spread about that centroid (the
-  // radius of a uniformly covered disk, as span_radius).
+  // centroid's offset from it, and their span_radius about that centroid
+  // (span_radius about the apex, less the offset: <r^2> = <r_c^2> + offset^2).
   local_coordinates(ws.points, m.state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
   const S mx = ws.scratch.xl.head(n).mean(), my = ws.scratch.yl.head(n).mean();
-  const S offset = std::sqrt(mx * mx + my * my);
-  const S spread = std::sqrt(std::max(S(0), S(2) * ((ws.scratch.xl.head(n).square() + ws.scratch.yl.head(n).square()).mean() -
-                                                    offset * offset)));
+  const S offset = std::sqrt(mx * mx + my * my), about_apex = span_radius(ws.scratch, n);
+  const S spread = std::sqrt(std::max(S(0), about_apex * about_apex - S(2) * offset * offset));
   if (!(offset <= spread)) {
     char text[256];
     std::snprintf(text, sizeof text,
@@ -569,19 +570,21 @@ bool release_centre(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, const Fi
     failed.iterations = m.iterations;
     return false;
   }
-  if (!curvatures_fit_type(m.type, m.state.k.x(), m.state.k.y())) {
-    if (o.surface_type.has_value() || (m.type != SurfaceType::kEllipticParaboloid &&
-                                        m.type != SurfaceType::kHyperbolicParaboloid)) {
-      failed = failure<S>(FitStatus::kDegenerate,
-                          std::string("with the centre released, the points do not fit the type ") + to_string(m.type) +
-                              ": kx = " + std::to_string(m.state.k.x()) + ", ky = " + std::to_string(m.state.k.y()) +
-                              " 1/m",
-                          n, skipped);
-      failed.iterations = m.iterations;
-      return false;
-    }
+  // An automatic general paraboloid takes the label its signs give; a
+  // forced or reduced type must still hold.
+  const bool general = !o.surface_type.has_value() &&
+                       (m.type == SurfaceType::kEllipticParaboloid || m.type == SurfaceType::kHyperbolicParaboloid);
+  if (general) {
+    m.type = paraboloid_label(m.type, m.state);
+  } else if (!curvatures_fit_type(m.type, m.state.k.x(), m.state.k.y())) {
+    failed = failure<S>(FitStatus::kDegenerate,
+                        std::string("with the centre released, the points do not fit the type ") + to_string(m.type) +
+                            ": kx = " + std::to_string(m.state.k.x()) + ", ky = " + std::to_string(m.state.k.y()) +
+                            " 1/m",
+                        n, skipped);
+    failed.iterations = m.iterations;
+    return false;
   }
-  if (!o.surface_type.has_value()) m.type = paraboloid_label(m.type, m.state);
   m.termination = summary.termination;
   m.final_cost = summary.final_cost;
   m.parameters = free_parameters(model);

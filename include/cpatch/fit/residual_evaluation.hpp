@@ -24,6 +24,11 @@ namespace cpatch {
 template <typename S>
 struct ResidualScratch {
   ArrayX<S> xl, yl, zl;  ///< local coordinates of the points
+
+  void reserve(int n) {
+    if (xl.size() >= n) return;
+    for (ArrayX<S>* a : {&xl, &yl, &zl}) a->resize(n);
+  }
 };
 
 namespace detail {

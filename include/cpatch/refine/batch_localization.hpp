@@ -16,9 +16,11 @@
 /// Threads: the caller plus threads - 1 std::threads take neighbourhoods
 /// from a shared atomic counter (work stealing, one at a time: patches
 /// differ in cost by their point counts and iterations). Each thread has
-/// its own FitWorkspace and gather buffers, kept by the BatchLocalizer
-/// between calls: once warm, a call allocates only the threads themselves
-/// and the messages of failed fits (and the output vector on growth).
+/// its own FitWorkspace and gather buffers, grown for the largest
+/// neighbourhood before the threads start and kept by the BatchLocalizer
+/// between calls: a call after one with neighbourhoods as large allocates
+/// only the threads themselves and the messages of failed fits (and the
+/// output vector on growth).
 ///
 /// \code
 ///   BatchLocalizer<double, float> localizer;            // keep it: its buffers stay warm
@@ -134,6 +136,16 @@ class BatchLocalizer {
     FitWorkspace<S> fit;
     std::vector<Vec3<P>> points;
     std::vector<Mat3<S>> covariances;
+
+    /// For neighbourhoods of up to `n` indices, before the threads start:
+    /// which worker takes which neighbourhood depends on scheduling, and a
+    /// worker that grew on its own first fit made whether a warm call
+    /// allocates depend on it too.
+    void reserve(std::size_t n, bool with_covariances) {
+      fit.reserve(static_cast<int>(n));
+      points.reserve(n);
+      if (with_covariances) covariances.reserve(n);
+    }
   };
 
   static void fail(BatchLocalizationResult<S>* out, LocalizationStatus s, std::string message) {
@@ -198,6 +210,9 @@ class BatchLocalizer {
     const int n = nbs.size();
     const int threads = std::max(1, std::min(o.resolved_threads(), n));
     if (static_cast<int>(workers_.size()) < threads) workers_.resize(static_cast<std::size_t>(threads));
+    std::size_t largest = 0;
+    for (int i = 0; i < n; ++i) largest = std::max(largest, nbs[i].size());
+    for (int t = 0; t < threads; ++t) workers_[static_cast<std::size_t>(t)].reserve(largest, !in.covariances.empty());
     out->patches.resize(static_cast<std::size_t>(n));
     std::atomic<int> next{0};
     std::atomic<bool> failed{false};
