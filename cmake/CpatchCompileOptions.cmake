@@ -3,9 +3,20 @@
 
 if(CPATCH_SANITIZE)
   # Applied globally on purpose: every target, including tests, must be built
-  # with the same sanitizer runtime.
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  # with the same sanitizer runtime. float-cast-overflow (a NaN or an
+  # out-of-range value converted to an integer, e.g. a pixel index from a bad
+  # point) is UB that neither compiler's "undefined" group includes.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined,float-cast-overflow)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+  # Under ASan Eigen switches to its own aligned allocator (the offset to
+  # the malloc'd block stored just before the buffer); Debian's PCL, built
+  # without ASan, uses malloc and free directly. An Eigen buffer allocated
+  # on one side and freed on the other (a PCL feature estimator's, in
+  # template matching) is then a heap overflow, found or not depending on
+  # what the compiler inlines. One allocator on both sides; Eigen's
+  # assertions (on in this Debug build) check that malloc aligns to 16.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 # cpatch_configure_target(<target> [USES_PCL])
