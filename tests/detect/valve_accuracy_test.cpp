@@ -1,9 +1,11 @@
 // Method I accuracy on simulated valve walls (valve_evaluation.hpp has the
 // data sets and the matching rule). The bounds are what the detector
 // achieves today, with a margin of about one frame: they guard against
-// regressions; the recall target (>= 99 %) is not met yet by one
-// thick small valve, see the comments.
+// regressions; the recall target (>= 99 %) is not met yet (small
+// thick valves whose hub fills the hole), see the comments.
 #include <gtest/gtest.h>
+
+#include <string>
 
 #include "detect/valve_evaluation.hpp"
 
@@ -69,6 +71,47 @@ TEST(ValveAccuracy, PlantWallsWithDistractors) {
   EXPECT_LE(ValveScore::median(s.centre_error_m), 0.003);
   EXPECT_LE(ValveScore::median(s.axis_error_deg), 0.8);
   EXPECT_LE(ValveScore::median(s.radius_error_m), 0.0015);
+}
+
+// Walls 11-80, which no threshold was tuned on (the test above has walls
+// 1-10), with both noise models: the false-detection rate there is what a
+// user sees. Before the ring band and occlusion rules of ring_validation
+// and occluded_sectors it was 9 of 144 (Kinect) and 6 of 138 (harsh); the
+// 10 tuning walls had none.
+TEST(ValveAccuracy, HeldOutPlantWalls) {
+  for (const bool harsh : {false, true}) {
+    ValveScore s;
+    ClusterModelsWorkspace ws;
+    ClusterModelsResult r;
+    for (std::uint64_t seed = 11; seed <= 80; ++seed) {
+      const ValveFrame f = testing::plant_wall_frame(seed, harsh);
+      ASSERT_TRUE(f.ok) << f.message;
+      detect_cluster_models(OrganizedView::of(f.cloud), ClusterModelOptions{}, &ws, &r);
+      ASSERT_TRUE(r.ok()) << r.message;
+      testing::score_valves(f, r, &s);
+    }
+    const std::string noise = harsh ? "harsh" : "kinect";
+    // The figures go to the XML report (--gtest_output=xml) for the notes.
+    RecordProperty(noise + "_found", int(s.found));
+    RecordProperty(noise + "_detections", int(s.detections));
+    RecordProperty(noise + "_false", int(s.false_detections));
+    RecordProperty(noise + "_duplicates", int(s.duplicates));
+    RecordProperty(noise + "_median_centre_um", int(1e6 * ValveScore::median(s.centre_error_m)));
+    RecordProperty(noise + "_median_axis_millideg", int(1e3 * ValveScore::median(s.axis_error_deg)));
+    RecordProperty(noise + "_median_radius_um", int(1e6 * ValveScore::median(s.radius_error_m)));
+    EXPECT_EQ(s.valves, 140u) << noise;
+    // Measured: Kinect 131 found, 137 detections, 2 false (elbows whose
+    // stubs add coverage), 4 duplicates; harsh 132 found, 136 detections,
+    // 2 false, 2 duplicates. Most misses are 4.6-5.3 cm rings at 1.3-1.8 m
+    // whose 1.5 cm hub fills the hole (no see-through on the first guess).
+    EXPECT_GE(s.found, harsh ? 130u : 129u) << noise << misses(s);
+    EXPECT_LE(s.false_detections, 3u) << noise << misses(s);
+    EXPECT_LE(s.duplicates, harsh ? 3u : 5u) << noise << misses(s);
+    // Measured medians: centre 2.1 / 3.0 mm, axis 0.36 / 0.56 deg, R 0.9 mm.
+    EXPECT_LE(ValveScore::median(s.centre_error_m), harsh ? 0.0035 : 0.0025) << noise;
+    EXPECT_LE(ValveScore::median(s.axis_error_deg), harsh ? 0.7 : 0.5) << noise;
+    EXPECT_LE(ValveScore::median(s.radius_error_m), 0.0012) << noise;
+  }
 }
 
 // The valve task runs Method I without the other models

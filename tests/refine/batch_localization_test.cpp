@@ -244,10 +244,12 @@ TEST(BatchLocalization, InvalidInputAndOptions) {
 TEST(NeighbourhoodList, StoresListsFlat) {
   NeighbourhoodList list;
   EXPECT_TRUE(list.empty());
+  EXPECT_EQ(list.largest(), 0u);
   list.add(std::vector<std::uint32_t>{4, 5, 6});
   list.add(std::vector<std::uint32_t>{});
   list.add(std::vector<std::uint32_t>{9});
   ASSERT_EQ(list.size(), 3);
+  EXPECT_EQ(list.largest(), 3u);
   EXPECT_EQ(list.total_indices(), 4u);
   EXPECT_EQ(list[0].size(), 3u);
   EXPECT_EQ(list[0][2], 6u);
@@ -256,6 +258,9 @@ TEST(NeighbourhoodList, StoresListsFlat) {
   list.clear();
   EXPECT_EQ(list.size(), 0);
   EXPECT_EQ(list.total_indices(), 0u);
+  EXPECT_EQ(list.largest(), 0u);
+  list.add(std::vector<std::uint32_t>{1, 2});
+  EXPECT_EQ(list.largest(), 2u);
 }
 
 }  // namespace

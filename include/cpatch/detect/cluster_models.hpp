@@ -84,7 +84,7 @@ struct ClusterModelOptions {
   double min_see_through = 0.1;         ///< ... and shows this fraction of pixels behind the ring (the wall through the spokes)
   double see_through_sigmas = 1.5;      ///< "behind" is more than a + this many depth sigmas behind the ring's plane
   double early_see_through_fraction = 0.5;  ///< a first guess must show this fraction of min_see_through to be fitted, [0, 1]
-  double min_coverage = 0.55;
+  double min_coverage = 0.65;           ///< of the sectors not hidden; a half-torus elbow with its stubs covers about 0.56
   double min_partial_coverage = 0.25;   ///< arcs with this coverage are completed from nearby clusters (occluded rings)
   std::size_t min_ring_points = 40;
   double min_ring_density = 0.4;        ///< ring points over those a whole visible ring of its size would give, [0, 1]

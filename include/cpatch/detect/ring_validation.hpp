@@ -8,8 +8,10 @@
 ///   (what the paper's "cluster" is once pipes, walls and stems beyond the
 ///   wheel are excluded);
 /// - inlier fraction: slab points on the torus (|residual| <= tolerance)
-///   over all slab points. The paper discards "those that have more
-///   outliers than inliers";
+///   over the slab points of the ring's band (outside the hole). The paper
+///   discards "those that have more outliers than inliers"; the hole's
+///   spokes and hub are left to the hole ratio, since a large wheel with a
+///   thin tube has nearly as many spoke points as ring points;
 /// - hole ratio: the areal density of slab points inside the hole
 ///   (rho < R - a - margin, projected on the ring's plane) over the density
 ///   of ring points on the ring's projected band. The paper keeps circles
@@ -35,7 +37,7 @@
 namespace cpatch {
 
 struct RingStatistics {
-  std::size_t slab_points = 0;  ///< points in the ring's layer (|h| <= a + tolerance) within its outer radius
+  std::size_t slab_points = 0;  ///< points in the ring's layer (|h| <= a + tolerance) on its band (hole radius <= rho <= outer radius)
   std::size_t ring_points = 0;  ///< of those, on the torus
   std::size_t hole_points = 0;  ///< points inside the hole, from the ring's back up to a ring radius in front
   double inlier_fraction = 0;   ///< ring_points / slab_points
@@ -123,7 +125,7 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
       sectors[std::min<std::size_t>(35, std::size_t((ang + kPi<double>) / (2 * kPi<double>) * 36.0))]++;
       if (is_ring) is_ring[i] = 1;
     } else {
-      s.slab_points += in_layer ? 1 : 0;
+      s.slab_points += in_layer && rho >= hole ? 1 : 0;
       if (rho < hole && h >= -(a + tol_i)) ++s.hole_points;  // behind the ring is seen through the hole
     }
   }

@@ -210,9 +210,7 @@ class BatchLocalizer {
     const int n = nbs.size();
     const int threads = std::max(1, std::min(o.resolved_threads(), n));
     if (static_cast<int>(workers_.size()) < threads) workers_.resize(static_cast<std::size_t>(threads));
-    std::size_t largest = 0;
-    for (int i = 0; i < n; ++i) largest = std::max(largest, nbs[i].size());
-    for (int t = 0; t < threads; ++t) workers_[static_cast<std::size_t>(t)].reserve(largest, !in.covariances.empty());
+    for (int t = 0; t < threads; ++t) workers_[static_cast<std::size_t>(t)].reserve(nbs.largest(), !in.covariances.empty());
     out->patches.resize(static_cast<std::size_t>(n));
     std::atomic<int> next{0};
     std::atomic<bool> failed{false};

@@ -33,6 +33,9 @@ class NeighbourhoodList {
   bool empty() const { return size() == 0; }
   /// Indices of all neighbourhoods together.
   std::size_t total_indices() const { return indices_.size(); }
+  /// The size of the largest neighbourhood (0 when empty): what a fitter's
+  /// buffers must hold for every neighbourhood of the list.
+  std::size_t largest() const { return largest_; }
 
   /// The indices of neighbourhood i (0 <= i < size()).
   Span<const std::uint32_t> operator[](int i) const {
@@ -44,10 +47,12 @@ class NeighbourhoodList {
   void add(Span<const std::uint32_t> indices) {
     indices_.insert(indices_.end(), indices.begin(), indices.end());
     offsets_.push_back(indices_.size());
+    if (indices.size() > largest_) largest_ = indices.size();
   }
   void clear() {
     indices_.clear();
     offsets_.resize(1);
+    largest_ = 0;
   }
   void reserve(int neighbourhoods, std::size_t total) {
     offsets_.reserve(static_cast<std::size_t>(neighbourhoods) + 1);
@@ -57,6 +62,7 @@ class NeighbourhoodList {
  private:
   std::vector<std::uint32_t> indices_;
   std::vector<std::size_t> offsets_ = std::vector<std::size_t>(1, 0);
+  std::size_t largest_ = 0;
 };
 
 }  // namespace cpatch

@@ -180,9 +180,14 @@ inline double see_through_depth(const ClusterModelOptions& o, const RingFit& rin
 /// pixel where the tube's near side projects sees something clearly in
 /// front of it (a bar, a pipe) or no return. A bar across a ring hides an
 /// arc that is then not held against its coverage; an elbow's missing half
-/// shows the wall behind and still counts as missing.
+/// shows the wall behind and still counts as missing. So do two cases that
+/// would otherwise pass an elbow or a pipe arc as a whole ring: a front
+/// that projects outside the image (an elbow cut by the image border looks
+/// like a ring cut by it), and a removed plane's pixel (`removed`) in front
+/// of it (the fitted circle runs into the wall or floor, which a wheel on
+/// that wall cannot).
 inline int occluded_sectors(const OrganizedView& view, const PinholeIntrinsics& k, const RingFit& ring,
-                            const RingStatistics& s, double margin) {
+                            const RingStatistics& s, double margin, const std::vector<std::uint8_t>& removed) {
   const Circle3d& c = ring.circle;
   Vec3d t1, t2;
   detail::tangent_basis(c.normal, &t1, &t2);
@@ -196,11 +201,9 @@ inline int occluded_sectors(const OrganizedView& view, const PinholeIntrinsics& 
     if (!(front.z() > 0)) continue;
     const Vec2<double> px = k.project(front);
     const int u = int(std::lround(px.x())), v = int(std::lround(px.y()));
-    if (!view.contains(u, v)) {
-      ++hidden;  // outside the image: unknown, not missing
-      continue;
-    }
+    if (!view.contains(u, v)) continue;
     const std::size_t i = view.index(u, v);
+    if (i < removed.size() && removed[i]) continue;
     if (!view.is_valid(i) || double(view.point(i).z()) < front.z() - margin) ++hidden;
   }
   return hidden;
@@ -216,7 +219,7 @@ inline bool complete_ring(const ClusterModelOptions& o, std::uint32_t cluster, d
   stats.see_through = see_through(*ws->view, ws->intrinsics, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px),
                                   see_through_depth(o, ring, z));
   stats.occluded_sectors = occluded_sectors(*ws->view, ws->intrinsics, ring, stats,
-                                            0.02 + o.noise_sigmas * o.refinement.axial_sigma_per_m2 * z * z);
+                                            0.02 + o.noise_sigmas * o.refinement.axial_sigma_per_m2 * z * z, ws->removed);
   if (stats.occluded_sectors < 36) stats.coverage = covered_sectors(stats) / double(36 - stats.occluded_sectors);
   const bool passed = ring_passes(o, ring, stats, o.min_coverage, true) && stats.plane_contact <= o.max_plane_contact;
   if (ws->candidates) ws->candidates->push_back({cluster, true, passed, ring, stats});
