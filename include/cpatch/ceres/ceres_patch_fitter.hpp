@@ -253,13 +253,12 @@ bool ceres_decide_and_refit(FitWorkspace<double>& ws, const Vec3d& n0, const Fit
                             Eigen::Matrix<double, 8, 8>& cov, int& iterations,
                             std::vector<ceres::Solver::Summary>& solves) {
   const int n = ws.points.size;
-  local_coordinates(ws.points, state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
+  local_coordinates(ws.points, state, ws.scratch);
   const double radius = std::max(span_radius(ws.scratch, n), 1e-6);
   // The fast path's rule, curvature sigmas included (Ceres's cost is half
   // the fast path's).
-  const Vec2<double> sigma = o.compute_covariance ? curvature_sigmas(cov(kCovKx, kCovKx), cov(kCovKy, kCovKy),
-                                                              2.0 * solves.back().final_cost, n, NP)
-                                           : Vec2<double>::Zero();
+  const Vec2<double> sigma = curvature_sigmas(o.compute_covariance, cov(kCovKx, kCovKx), cov(kCovKy, kCovKy),
+                                              2.0 * solves.back().final_cost, n, NP);
   type = decide_surface_type(state.k.x(), state.k.y(), radius, o.type_tolerance, sigma, o.type_significance);
   if (type == SurfaceType::kEllipticParaboloid || type == SurfaceType::kHyperbolicParaboloid) return true;
   model = surface_model<double>(type, o.centre);

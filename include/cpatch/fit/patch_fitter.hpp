@@ -378,15 +378,21 @@ bool solve_model(FitWorkspace<S>& ws, const SurfaceModel<S>& model, const Vec3<S
 
 /// The last steps: normal toward the viewpoint, boundary from moments (with
 /// the in-plane apex shift and spin it implies), the Patch value.
+/// `local_current`: ws.scratch already holds the points' in-plane
+/// coordinates in `state`'s frame (the flip toward the viewpoint then only
+/// negates y, exactly).
 template <typename S>
 FitResult<S> finish_patch(FitWorkspace<S>& ws, ModelState<S> state, Eigen::Matrix<S, 8, 8> cov, SurfaceType type,
                           const Vec3<S>& viewpoint, const FitOptions& o, LmTermination termination, S initial_cost,
-                          S final_cost, int iterations, int skipped, int parameters) {
+                          S final_cost, int iterations, int skipped, int parameters, bool local_current = false) {
   const int n = ws.points.size;
-  if (state.rotation.col(2).dot(viewpoint - state.apex) < S(0)) {
-    change_frame<S>(state, cov, Vec3<S>(S(1), S(-1), S(-1)).asDiagonal(), -Mat2<S>::Identity());
+  const bool flip = state.rotation.col(2).dot(viewpoint - state.apex) < S(0);
+  if (flip) change_frame<S>(state, cov, Vec3<S>(S(1), S(-1), S(-1)).asDiagonal(), -Mat2<S>::Identity());
+  if (!local_current) {
+    local_coordinates(ws.points, state, ws.scratch);
+  } else if (flip) {
+    ws.scratch.yl.head(n) = -ws.scratch.yl.head(n);
   }
-  local_coordinates(ws.points, state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
   FitResult<S> r;
   // The boundary throws too: second moments of finite points can overflow
   // (float coordinates near FLT_MAX), and a bound must have finite sizes.
@@ -424,6 +430,10 @@ struct SolvedModel {
   S initial_cost = S(0), final_cost = S(0);
   int iterations = 0;
   int parameters = 0;  ///< free parameters of the last solve
+  /// Whether the workspace's scratch holds the points' in-plane coordinates
+  /// in `state`'s frame (computed for the type decision or the apex check,
+  /// and still valid: each costs a pass over the points).
+  bool local_current = false;
 };
 
 template <typename S>
@@ -474,7 +484,7 @@ bool solve_on_normal_line(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, co
   SurfaceType type = o.surface_type.value_or(SurfaceType::kEllipticParaboloid);
   SurfaceModel<S> model = surface_model<S>(type, CentreMode::kOnNormalLine);
   m.state = quadric_initial_state(ws.points, plane, model);
-  local_coordinates(ws.points, m.state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
+  local_coordinates(ws.points, m.state, ws.scratch);
   S radius = std::max(span_radius(ws.scratch, n), S(1e-6));
 
   NormalEquations<S, 6> ne;
@@ -487,15 +497,16 @@ bool solve_on_normal_line(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, co
   swap_to_canonical(m.state, m.cov);
 
   if (automatic) {
-    local_coordinates(ws.points, m.state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
+    local_coordinates(ws.points, m.state, ws.scratch);
     radius = std::max(span_radius(ws.scratch, n), S(1e-6));
-    const Vec2<S> sigma = o.compute_covariance
-                              ? curvature_sigmas(m.cov(kCovKx, kCovKx), m.cov(kCovKy, kCovKy), ne.cost, n, 6)
-                              : Vec2<S>::Zero();
+    const Vec2<S> sigma =
+        curvature_sigmas(o.compute_covariance, m.cov(kCovKx, kCovKx), m.cov(kCovKy, kCovKy), ne.cost, n, 6);
     type = decide_surface_type(m.state.k.x(), m.state.k.y(), radius, S(o.type_tolerance), sigma,
                                S(o.type_significance));
+    m.local_current = true;
     if (type != SurfaceType::kEllipticParaboloid && type != SurfaceType::kHyperbolicParaboloid) {
       // Refit in the reduced form from the projected curvatures.
+      m.local_current = false;
       model = surface_model<S>(type, CentreMode::kOnNormalLine);
       const S kx = m.state.k.x(), ky = m.state.k.y();
       m.state.k = type == SurfaceType::kPlane ? Vec3<S>::Zero()
@@ -540,7 +551,7 @@ bool release_centre(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, const Fi
                     SolvedModel<S>& m, FitResult<S>& failed) {
   const int n = ws.points.size;
   const SurfaceModel<S> model = surface_model<S>(m.type, CentreMode::kFree);
-  local_coordinates(ws.points, m.state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
+  if (!m.local_current) local_coordinates(ws.points, m.state, ws.scratch);
   const S radius = std::max(span_radius(ws.scratch, n), S(1e-6));
   NormalEquations<S, 8> ne;
   LmSummary<S> summary;
@@ -555,7 +566,8 @@ bool release_centre(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, const Fi
   // The apex against the points' footprint in the patch plane: their
   // centroid's offset from it, and their span_radius about that centroid
   // (span_radius about the apex, less the offset: <r^2> = <r_c^2> + offset^2).
-  local_coordinates(ws.points, m.state, ws.scratch.xl, ws.scratch.yl, ws.scratch.zl);
+  local_coordinates(ws.points, m.state, ws.scratch);
+  m.local_current = true;
   const S mx = ws.scratch.xl.head(n).mean(), my = ws.scratch.yl.head(n).mean();
   const S offset = std::sqrt(mx * mx + my * my), about_apex = span_radius(ws.scratch, n);
   const S spread = std::sqrt(std::max(S(0), about_apex * about_apex - S(2) * offset * offset));
@@ -599,7 +611,7 @@ FitResult<S> fit_gathered(FitWorkspace<S>& ws, const PlaneEstimate<S>& plane, co
   if (o.centre == CentreMode::kFree && !release_centre(ws, plane, o, skipped, m, failed)) return failed;
   const Vec3<S> viewpoint = o.viewpoint.cast<S>() - ws.points.origin;
   return finish_patch<S>(ws, m.state, m.cov, m.type, viewpoint, o, m.termination, m.initial_cost, m.final_cost,
-                         m.iterations, skipped, m.parameters);
+                         m.iterations, skipped, m.parameters, m.local_current);
 }
 
 }  // namespace detail

@@ -23,11 +23,12 @@ namespace cpatch {
 /// Per-point scratch arrays of a fit, grown once and reused.
 template <typename S>
 struct ResidualScratch {
-  ArrayX<S> xl, yl, zl;  ///< local coordinates of the points
+  ArrayX<S> xl, yl;  ///< in-plane coordinates of the points in the patch frame
 
   void reserve(int n) {
     if (xl.size() >= n) return;
-    for (ArrayX<S>* a : {&xl, &yl, &zl}) a->resize(n);
+    xl.resize(n);
+    yl.resize(n);
   }
 };
 
@@ -91,23 +92,21 @@ bool evaluate_algebraic_cost(const PointSet<S>& set, const SurfaceModel<S>& mode
   return ok;
 }
 
-/// The points' coordinates in the frame of `state` (first `size` entries of
-/// x, y, z; used for the patch radius and the boundary).
+/// The points' in-plane coordinates in the frame of `state`, into the first
+/// `set.size` entries of scratch.xl and yl (the patch radius and the
+/// boundary read them; nothing needs the height, so it is not computed).
 template <typename S>
-void local_coordinates(const PointSet<S>& set, const ModelState<S>& state, ArrayX<S>& x, ArrayX<S>& y, ArrayX<S>& z) {
+void local_coordinates(const PointSet<S>& set, const ModelState<S>& state, ResidualScratch<S>& scratch) {
   const int n = set.size;
-  if (x.size() < n) {
-    x.resize(n);
-    y.resize(n);
-    z.resize(n);
-  }
+  scratch.reserve(n);
+  ArrayX<S>& x = scratch.xl;
+  ArrayX<S>& y = scratch.yl;
   const Mat3<S>& R = state.rotation;
   const auto dx = set.x.head(n) - state.apex.x();
   const auto dy = set.y.head(n) - state.apex.y();
   const auto dz = set.z.head(n) - state.apex.z();
   x.head(n) = R(0, 0) * dx + R(1, 0) * dy + R(2, 0) * dz;
   y.head(n) = R(0, 1) * dx + R(1, 1) * dy + R(2, 1) * dz;
-  z.head(n) = R(0, 2) * dx + R(1, 2) * dy + R(2, 2) * dz;
 }
 
 }  // namespace cpatch

@@ -41,11 +41,12 @@ SurfaceType decide_surface_type(S kx, S ky, S radius, S tolerance, const Vec2<S>
 /// variances in a fit's parameter covariance, scaled by the observed
 /// scatter (the reduced chi-square `cost / (n - parameters)`), so that an
 /// unknown or wrong covariance scale (no covariances given: unit weights)
-/// does not decide the type. Zero, which turns the test off, without
-/// redundant points.
+/// does not decide the type. Zero, which turns the test off, when the fit
+/// computed no covariance (`have_covariance` false) or has no redundant
+/// points.
 template <typename S>
-Vec2<S> curvature_sigmas(S var_kx, S var_ky, S cost, int n, int parameters) {
-  if (n <= parameters) return Vec2<S>::Zero();
+Vec2<S> curvature_sigmas(bool have_covariance, S var_kx, S var_ky, S cost, int n, int parameters) {
+  if (!have_covariance || n <= parameters) return Vec2<S>::Zero();
   const S chi2 = cost / S(n - parameters);
   return (chi2 * Vec2<S>(var_kx, var_ky)).cwiseMax(S(0)).cwiseSqrt();
 }
