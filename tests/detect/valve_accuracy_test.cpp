@@ -21,17 +21,27 @@ std::string misses(const ValveScore& s) {
   return out;
 }
 
-TEST(ValveAccuracy, ExperimentSetFiftyFrames) {
+// Runs Method I (default options) on frames first..last of `frame` and
+// scores its valves; one workspace for all, as a node would use it.
+template <typename MakeFrame>
+ValveScore detect_and_score(int first, int last, MakeFrame frame) {
   ValveScore s;
   ClusterModelsWorkspace ws;
   ClusterModelsResult r;
-  for (int i = 0; i < 50; ++i) {
-    const ValveFrame f = testing::experiment_frame(i);
-    ASSERT_TRUE(f.ok) << f.message;
+  for (int i = first; i <= last; ++i) {
+    const ValveFrame f = frame(i);
+    EXPECT_TRUE(f.ok) << f.message;
+    if (!f.ok) break;
     detect_cluster_models(OrganizedView::of(f.cloud), ClusterModelOptions{}, &ws, &r);
-    ASSERT_TRUE(r.ok()) << r.message;
+    EXPECT_TRUE(r.ok()) << r.message;
+    if (!r.ok()) break;
     testing::score_valves(f, r, &s);
   }
+  return s;
+}
+
+TEST(ValveAccuracy, ExperimentSetFiftyFrames) {
+  const ValveScore s = detect_and_score(0, 49, [](int i) { return testing::experiment_frame(i); });
   EXPECT_EQ(s.valves, 50u);
   // Measured: 46 of 50 found (42 before the plane removal kept the back of
   // far rings). The misses: the thick 5.5 cm ring whose hub and tube fill
@@ -50,16 +60,7 @@ TEST(ValveAccuracy, ExperimentSetFiftyFrames) {
 }
 
 TEST(ValveAccuracy, PlantWallsWithDistractors) {
-  ValveScore s;
-  ClusterModelsWorkspace ws;
-  ClusterModelsResult r;
-  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
-    const ValveFrame f = testing::plant_wall_frame(seed);
-    ASSERT_TRUE(f.ok) << f.message;
-    detect_cluster_models(OrganizedView::of(f.cloud), ClusterModelOptions{}, &ws, &r);
-    ASSERT_TRUE(r.ok()) << r.message;
-    testing::score_valves(f, r, &s);
-  }
+  const ValveScore s = detect_and_score(1, 10, [](int seed) { return testing::plant_wall_frame(std::uint64_t(seed)); });
   EXPECT_EQ(s.valves, 20u);
   // Measured: 19 of 20 found (the miss: a ring cut by a bar, plant wall
   // 6); 19 detections, none false (was 2 of 23: arcs on a pipe run, now
@@ -80,16 +81,8 @@ TEST(ValveAccuracy, PlantWallsWithDistractors) {
 // 10 tuning walls had none.
 TEST(ValveAccuracy, HeldOutPlantWalls) {
   for (const bool harsh : {false, true}) {
-    ValveScore s;
-    ClusterModelsWorkspace ws;
-    ClusterModelsResult r;
-    for (std::uint64_t seed = 11; seed <= 80; ++seed) {
-      const ValveFrame f = testing::plant_wall_frame(seed, harsh);
-      ASSERT_TRUE(f.ok) << f.message;
-      detect_cluster_models(OrganizedView::of(f.cloud), ClusterModelOptions{}, &ws, &r);
-      ASSERT_TRUE(r.ok()) << r.message;
-      testing::score_valves(f, r, &s);
-    }
+    const ValveScore s =
+        detect_and_score(11, 80, [harsh](int seed) { return testing::plant_wall_frame(std::uint64_t(seed), harsh); });
     const std::string noise = harsh ? "harsh" : "kinect";
     // The figures go to the XML report (--gtest_output=xml) for the notes.
     RecordProperty(noise + "_found", int(s.found));
