@@ -256,6 +256,19 @@ TEST(FitPatchBadInput, SomeNaNAndInfAreSkipped) {
   EXPECT_EQ(r.points_skipped, 2);
 }
 
+// A double point beyond float's range is not finite once a float fit
+// reads it: skipped like a NaN, not fitted as an infinite coordinate.
+TEST(FitPatchBadInput, PointsBeyondTheScalarsRangeAreSkipped) {
+  auto pts = grid_samples(reference_patch(), 6);
+  const std::size_t n = pts.size();
+  pts.insert(pts.begin() + 5, Vec3d(0.1, 0.2, 1e39));
+  FitWorkspace<float> ws;
+  const auto r = fit_patch<float, double>(Span<const Vec3d>(pts), Span<const Mat3f>(), FitOptions{}, ws);
+  ASSERT_TRUE(r.ok()) << r.message;
+  EXPECT_EQ(r.points_used, static_cast<int>(n));
+  EXPECT_EQ(r.points_skipped, 1);
+}
+
 TEST(FitPatchBadInput, BadCovariancesAreSkipped) {
   const auto s = sample_patch(reference_patch(), 30, 2);
   std::vector<Mat3d> cov(s.points.size(), Mat3d::Identity() * 1e-6);

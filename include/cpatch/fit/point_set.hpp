@@ -95,28 +95,19 @@ enum class CovarianceSource { kGiven, kSensorModel, kIsotropic };
 
 namespace detail {
 
-/// A covariance is usable when finite, symmetric positive semidefinite in
-/// the sense that its diagonal is positive and every 2x2 minor is >= 0.
-/// (A full eigen-check per point would cost more than the fit.)
-/// x * 0 is NaN exactly for NaN and +-Inf: one comparison checks a sum of them.
+/// Whether a point and its (symmetrised) covariance are usable, as 0 or 1:
+/// everything finite, the diagonal positive and every 2x2 principal minor
+/// >= 0. (A full eigen-check per point would cost more than the fit.) The
+/// symmetrised entries are what the fit uses, and a non-finite input entry
+/// leaves its average non-finite too. x * 0 is NaN exactly for NaN and
+/// +-Inf, so one comparison checks a sum of them; non-short-circuit & on
+/// ints makes the whole test one value with no branch (gathering runs it on
+/// every point of every fit).
 template <typename S>
-bool all_finite3(S a, S b, S c) {
-  const S t = a * S(0) + b * S(0) + c * S(0);
-  return t == t;
-}
-
-template <typename S>
-bool usable_covariance(const Mat3<S>& c) {
-  if (!(all_finite3(c(0, 0), c(0, 1), c(0, 2)) && all_finite3(c(1, 0), c(1, 1), c(1, 2)) &&
-        all_finite3(c(2, 0), c(2, 1), c(2, 2)))) {
-    return false;
-  }
-  // Non-short-circuit & on ints: one branch for the six tests (gathering
-  // runs them on every point of every fit).
-  const int ok = int(c(0, 0) > S(0)) & int(c(1, 1) > S(0)) & int(c(2, 2) > S(0)) &
-                 int(c(0, 0) * c(1, 1) >= c(0, 1) * c(0, 1)) & int(c(0, 0) * c(2, 2) >= c(0, 2) * c(0, 2)) &
-                 int(c(1, 1) * c(2, 2) >= c(1, 2) * c(1, 2));
-  return ok != 0;
+int usable_point(S x, S y, S z, S xx, S xy, S xz, S yy, S yz, S zz) {
+  const S t = x * S(0) + y * S(0) + z * S(0) + xx * S(0) + xy * S(0) + xz * S(0) + yy * S(0) + yz * S(0) + zz * S(0);
+  return int(t == t) & int(xx > S(0)) & int(yy > S(0)) & int(zz > S(0)) & int(xx * yy >= xy * xy) &
+         int(xx * zz >= xz * xz) & int(yy * zz >= yz * yz);
 }
 
 }  // namespace detail
@@ -139,52 +130,45 @@ GatherCounts gather_points(Span<const Vec3<P>> points, Span<const Mat3<S>> covar
   GatherCounts counts;
   const int n = static_cast<int>(points.size());
   set.reserve(std::max(n, 1));
-  // Coordinates are stored relative to the first kept point (which the
-  // stride below keeps), as they are read. Raw pointers and a local count:
-  // the stores then need no reload of the arrays' addresses.
+  // Raw pointers and a local count: the stores then need no reload of the
+  // arrays' addresses.
   S *const x = set.x.data(), *const y = set.y.data(), *const z = set.z.data();
   S *const sxx = set.sxx.data(), *const sxy = set.sxy.data(), *const sxz = set.sxz.data();
   S *const syy = set.syy.data(), *const syz = set.syz.data(), *const szz = set.szz.data();
-  Vec3<S> origin = Vec3<S>::Zero();
   int kept = 0;
+  // Every point is written to the next free slot, which it keeps only when
+  // it is usable: no branch per point (unusable points are rare, and a
+  // test-and-skip costs more than the stores it saves).
   auto store = [&](const Vec3<S>& p, const Mat3<S>& c) {
-    if (kept == 0) origin = p;
-    const int k = kept++;
-    x[k] = p.x() - origin.x();
-    y[k] = p.y() - origin.y();
-    z[k] = p.z() - origin.z();
+    const int k = kept;
+    const S cxy = (c(0, 1) + c(1, 0)) / S(2), cxz = (c(0, 2) + c(2, 0)) / S(2), cyz = (c(1, 2) + c(2, 1)) / S(2);
+    x[k] = p.x();
+    y[k] = p.y();
+    z[k] = p.z();
     sxx[k] = c(0, 0);
-    sxy[k] = (c(0, 1) + c(1, 0)) / S(2);
-    sxz[k] = (c(0, 2) + c(2, 0)) / S(2);
+    sxy[k] = cxy;
+    sxz[k] = cxz;
     syy[k] = c(1, 1);
-    syz[k] = (c(1, 2) + c(2, 1)) / S(2);
+    syz[k] = cyz;
     szz[k] = c(2, 2);
-  };
-  auto keep = [&](const Vec3<S>& p, const Mat3<S>& c) {
-    if (detail::usable_covariance(c)) store(p, c);
+    kept += detail::usable_point(p.x(), p.y(), p.z(), c(0, 0), cxy, cxz, c(1, 1), cyz, c(2, 2));
   };
   // One loop per covariance source, the sensor model visited once per
   // fit rather than once per point.
-  auto finite = [&](int i) { return detail::all_finite3(points[i].x(), points[i].y(), points[i].z()); };
   if (!covariances.empty()) {
-    for (int i = 0; i < n; ++i) {
-      if (finite(i)) keep(points[i].template cast<S>(), covariances[i]);
-    }
+    for (int i = 0; i < n; ++i) store(points[i].template cast<S>(), covariances[i]);
   } else if (model) {
     std::visit(
         [&](const auto& m) {
           for (int i = 0; i < n; ++i) {
-            if (!finite(i)) continue;
             const Vec3<S> p = points[i].template cast<S>();
-            keep(p, m.template covariance<S>(p));
+            store(p, m.template covariance<S>(p));
           }
         },
         *model);
   } else {
     const Mat3<S> identity = Mat3<S>::Identity();
-    for (int i = 0; i < n; ++i) {
-      if (finite(i)) store(points[i].template cast<S>(), identity);  // always usable
-    }
+    for (int i = 0; i < n; ++i) store(points[i].template cast<S>(), identity);
   }
   set.size = kept;
   counts.finite = set.size;
@@ -200,8 +184,15 @@ GatherCounts gather_points(Span<const Vec3<P>> points, Span<const Mat3<S>> covar
     counts.subsampled_out = set.size - max_points;
     set.size = max_points;
   }
+  // Relative coordinates keep float fits precise far from the sensor. The
+  // stride keeps the first point, so it is the origin either way.
+  const Vec3<S> origin = set.size > 0 ? set.point(0) : Vec3<S>::Zero();
+  const int m = set.size;
+  set.x.head(m) -= origin.x();
+  set.y.head(m) -= origin.y();
+  set.z.head(m) -= origin.z();
   set.pad();
-  set.origin = origin;  // relative coordinates keep float fits precise far from the sensor
+  set.origin = origin;
   return counts;
 }
 

@@ -14,6 +14,17 @@
 
 #include <Eigen/Core>
 
+/// Unrolls the loop that follows completely. The bounds are compile-time
+/// constants but GCC at -O2/-O3 keeps the triangular loops of a 6x6 system
+/// rolled, which leaves the short dependency chains unscheduled.
+#if defined(__GNUC__) && !defined(__clang__)
+#define CPATCH_UNROLL _Pragma("GCC unroll 16")
+#elif defined(__clang__)
+#define CPATCH_UNROLL _Pragma("unroll")
+#else
+#define CPATCH_UNROLL
+#endif
+
 namespace cpatch {
 namespace detail {
 
@@ -26,6 +37,7 @@ class SmallCholesky {
   /// Factors A from its lower triangle; false when a pivot is not positive
   /// or not finite (A is not numerically positive definite).
   bool compute(const Matrix& A) {
+    CPATCH_UNROLL
     for (int j = 0; j < P; ++j) {
       // W(i, j) = L(i, j) D(j) for the rows below, kept in the upper
       // triangle's mirror entry (j, i) while column j is formed.
@@ -34,6 +46,7 @@ class SmallCholesky {
       if (!(d > S(0)) || !std::isfinite(d)) return false;
       const S inv = S(1) / d;
       inv_d_[j] = inv;
+      CPATCH_UNROLL
       for (int i = j + 1; i < P; ++i) {
         S w = A(i, j);
         for (int k = 0; k < j; ++k) w -= L_(i, k) * L_(k, j);
@@ -46,12 +59,14 @@ class SmallCholesky {
 
   /// Overwrites b with the solution x of A x = b.
   void solve_in_place(Vector& b) const {
+    CPATCH_UNROLL
     for (int i = 0; i < P; ++i) {
       S v = b[i];
       for (int k = 0; k < i; ++k) v -= L_(i, k) * b[k];
       b[i] = v;
     }
     for (int i = 0; i < P; ++i) b[i] *= inv_d_[i];
+    CPATCH_UNROLL
     for (int i = P - 1; i >= 0; --i) {
       S v = b[i];
       for (int k = i + 1; k < P; ++k) v -= L_(k, i) * b[k];
