@@ -78,6 +78,7 @@ class SmallCholesky {
   /// are independent of each other, unlike P solves against unit vectors.
   Matrix inverse() const {
     Matrix M = Matrix::Identity();  // L^-1, unit lower triangle
+    CPATCH_UNROLL
     for (int j = 0; j < P; ++j) {
       for (int i = j + 1; i < P; ++i) {
         S s = L_(i, j);
@@ -86,6 +87,7 @@ class SmallCholesky {
       }
     }
     Matrix inv;
+    CPATCH_UNROLL
     for (int i = 0; i < P; ++i) {
       for (int j = i; j < P; ++j) {
         S s = S(0);
