@@ -112,6 +112,18 @@ int usable_point(S x, S y, S z, S xx, S xy, S xz, S yy, S yz, S zz) {
 
 }  // namespace detail
 
+/// Moves the coordinates' origin to `new_origin` (sensor frame).
+template <typename S>
+void recentre(PointSet<S>& set, const Vec3<S>& new_origin) {
+  const Vec3<S> d = new_origin - set.origin;
+  const int n = set.size;
+  set.x.head(n) -= d.x();
+  set.y.head(n) -= d.y();
+  set.z.head(n) -= d.z();
+  set.origin = new_origin;
+  set.pad();
+}
+
 /// Counts of what gathering dropped.
 struct GatherCounts {
   int finite = 0;          ///< points with finite coordinates and a usable covariance
@@ -186,26 +198,9 @@ GatherCounts gather_points(Span<const Vec3<P>> points, Span<const Mat3<S>> covar
   }
   // Relative coordinates keep float fits precise far from the sensor. The
   // stride keeps the first point, so it is the origin either way.
-  const Vec3<S> origin = set.size > 0 ? set.point(0) : Vec3<S>::Zero();
-  const int m = set.size;
-  set.x.head(m) -= origin.x();
-  set.y.head(m) -= origin.y();
-  set.z.head(m) -= origin.z();
-  set.pad();
-  set.origin = origin;
+  set.origin = Vec3<S>::Zero();
+  recentre(set, set.size > 0 ? set.point(0) : Vec3<S>::Zero());
   return counts;
-}
-
-/// Moves the coordinates' origin to `new_origin` (sensor frame).
-template <typename S>
-void recentre(PointSet<S>& set, const Vec3<S>& new_origin) {
-  const Vec3<S> d = new_origin - set.origin;
-  const int n = set.size;
-  set.x.head(n) -= d.x();
-  set.y.head(n) -= d.y();
-  set.z.head(n) -= d.z();
-  set.origin = new_origin;
-  set.pad();
 }
 
 }  // namespace cpatch
