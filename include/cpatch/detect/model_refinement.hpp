@@ -269,20 +269,20 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
     if (!delta.allFinite()) break;
     Problem trial = *prob;
     trial.apply(delta);
-    MatN tj;
-    VecN tr;
-    const double trial_cost = cost_of(trial, &tj, &tr);
+    // The trial's cost alone: most trials of these fits are rejected, and
+    // the normal equations are needed only where a step is taken. The
+    // cost is the same sum either way, so the path is the same.
+    const double trial_cost = cost_of(trial, nullptr, nullptr);
     if (trial_cost < cost) {
       const bool small = cost - trial_cost <= o.relative_tolerance * cost;
       *prob = trial;
       cost = trial_cost;
-      jtj = tj;
-      jtr = tr;
       lambda = std::max(lambda * 0.1, 1e-9);
       if (small) {
         rep.converged = true;
         break;
       }
+      cost_of(*prob, &jtj, &jtr);
     } else {
       lambda *= 10;
       if (lambda > 1e8) {
@@ -292,9 +292,18 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
     }
   }
   double sum2 = 0;
+  std::size_t i = 0;
+  if constexpr (HasEval2<Problem>::value) {
+    Lane2 J2[N], g2[3];
+    for (; i + 1 < count; i += 2) {
+      const Lane2 r = prob->eval2(i, J2, g2);
+      sum2 += r[0] * r[0];
+      sum2 += r[1] * r[1];
+    }
+  }
   Eigen::Matrix<double, 1, N> J;
   Vec3d g;
-  for (std::size_t i = 0; i < count; ++i) {
+  for (; i < count; ++i) {
     const double r = prob->eval(i, &J, &g);
     sum2 += r * r;
   }
