@@ -305,7 +305,7 @@ inline bool search_ring(const OrganizedView& view, const GridClusters& clusters,
     for (std::uint32_t i : ws->inliers) drop[i] = 1;
   }
   keep_points(ws, drop);
-  return true;
+  return valve;
 }
 
 /// Drops the valves from index `first` on whose centre lies within half a
