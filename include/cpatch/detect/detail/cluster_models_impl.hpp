@@ -273,15 +273,16 @@ inline bool search_ring(const OrganizedView& view, const GridClusters& clusters,
   // most hypotheses die before any least squares.
   auto hopeful = [&](const RingFit& r) {
     const RingTolerances tol = ring_tolerances(o, z, r.tube_radius, ws->focal_px);
-    const RingStatistics s = scale_counts(ring_statistics(ws->points, r, tol), ws->point_scale);
-    if (!(s.ring_points >= o.min_ring_points && s.coverage >= o.min_partial_coverage &&
-          s.density >= 0.5 * o.min_ring_density)) {
+    // The see-through test reads at most kSeeThroughSamples pixels of the
+    // hole, fewer than the cluster's points: it goes first, and it rejects
+    // spheres, boxes, gauges and pipe arcs (most guesses) before any fit.
+    if (!(see_through(*ws->view, ws->intrinsics, r, tol, see_through_depth(o, r, z)) >=
+          o.early_see_through_fraction * o.min_see_through)) {
       return false;
     }
-    // The see-through test reads only the pixels of the hole: it is cheap,
-    // and it rejects spheres, boxes, gauges and pipe arcs before any fit.
-    return see_through(*ws->view, ws->intrinsics, r, tol, see_through_depth(o, r, z)) >=
-           o.early_see_through_fraction * o.min_see_through;
+    const RingStatistics s = scale_counts(ring_statistics(ws->points, r, tol), ws->point_scale);
+    return s.ring_points >= o.min_ring_points && s.coverage >= o.min_partial_coverage &&
+           s.density >= 0.5 * o.min_ring_density;
   };
   ClusterModelOptions quick = o;  // the cluster-level test needs a fair fit, not the final one
   quick.refinement.max_iterations = std::min(o.refinement.max_iterations, 8);
