@@ -252,7 +252,7 @@ struct RingCandidate {
 
 /// Buffers reused across frames.
 struct ClusterModelsWorkspace {
-  std::vector<RingCandidate>* candidates = nullptr;  ///< when set, every ring hypothesis tested is appended
+  std::vector<RingCandidate>* candidates = nullptr;  ///< when set, every ring guess that passes the first tests (see-through, statistics, quick polish) is appended, and again after its completion
   std::vector<std::uint8_t> mask, removed, claimed, flags;
   std::size_t width = 0;
   std::vector<Vec3f> points, subset, normals, fit, expanded;
