@@ -241,7 +241,9 @@ inline double tube_estimate(Span<const Vec3f> pts, const Circle3d& c) {
 }  // namespace detail
 
 /// A ring hypothesis and the evidence it was judged on (for tuning: set
-/// ClusterModelsWorkspace::candidates to collect them).
+/// ClusterModelsWorkspace::candidates to collect them). Only guesses that
+/// pass the first tests (see-through, statistics, quick polish) are
+/// recorded, each once on its cluster and again after its completion.
 struct RingCandidate {
   std::uint32_t cluster = 0;
   bool completed = false;  ///< false: tested on its cluster (partial coverage allowed); true: after completion
@@ -252,7 +254,7 @@ struct RingCandidate {
 
 /// Buffers reused across frames.
 struct ClusterModelsWorkspace {
-  std::vector<RingCandidate>* candidates = nullptr;  ///< when set, every ring guess that passes the first tests (see-through, statistics, quick polish) is appended, and again after its completion
+  std::vector<RingCandidate>* candidates = nullptr;  ///< when set, receives the ring candidates (see RingCandidate)
   std::vector<std::uint8_t> mask, removed, claimed, flags;
   std::size_t width = 0;
   std::vector<Vec3f> points, subset, normals, fit, expanded;
