@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <variant>
+
 #include "cloud/synthetic_scene.hpp"
 #include "support/test_helpers.hpp"
 
@@ -169,10 +172,50 @@ TEST(ClusterModels, NewOptionsAreValidated) {
   expect_refused("plane_keep_window", [](ClusterModelOptions& o) { o.plane_keep_window = 9; });
   expect_refused("plane_keep_sigmas", [](ClusterModelOptions& o) { o.plane_keep_sigmas = -1; });
   expect_refused("max_search_points", [](ClusterModelOptions& o) { o.max_search_points = 50; });
+  expect_refused("max_plane_contact", [](ClusterModelOptions& o) { o.max_plane_contact = 1.5; });
+  expect_refused("larger_ring_evidence", [](ClusterModelOptions& o) { o.larger_ring_evidence = -0.1; });
+  expect_refused("larger_ring_evidence", [](ClusterModelOptions& o) { o.larger_ring_evidence = std::nan(""); });
   ClusterModelOptions o;
   o.max_search_points = 0;  // all points
   std::string why;
   EXPECT_TRUE(o.validate(&why)) << why;
+}
+
+ValveDetection ring_at(const Vec3d& centre, double R, double a, std::uint32_t cluster) {
+  ValveDetection v;
+  v.ring = {centre, Vec3d(0, 0, -1), R};
+  v.tube_radius = a;
+  v.cluster = cluster;
+  return v;
+}
+
+// A ring whose centre lies in a larger ring's hole is part of that wheel:
+// it goes, and the ring model of its cluster then names the larger valve.
+TEST(ClusterModels, NestedValvesAreDropped) {
+  ClusterModelsResult r;
+  r.valves.push_back(ring_at({0.05, 0, 1.5}, 0.06, 0.02, 1));   // in the hole of the last (0.05 < 0.10 - 0.02)
+  r.valves.push_back(ring_at({0.5, 0, 1.5}, 0.07, 0.02, 2));    // beside the others
+  r.valves.push_back(ring_at({0.62, 0, 1.5}, 0.05, 0.02, 3));   // overlaps the one beside, centre outside its hole
+  r.valves.push_back(ring_at({0, 0, 1.5}, 0.10, 0.02, 0));
+  r.models.resize(4);
+  for (std::uint32_t k = 0; k < 4; ++k) {
+    r.models[k].type = ModelType::kRing;
+    r.models[k].shape = r.valves[std::size_t(k == 0 ? 3 : k - 1)].ring;
+    r.models[k].first_valve = k == 0 ? 3 : int(k) - 1;
+  }
+  detail::drop_nested_valves(&r);
+  ASSERT_EQ(r.valves.size(), 3u);
+  EXPECT_EQ(r.valves[0].cluster, 2u);
+  EXPECT_EQ(r.valves[1].cluster, 3u);
+  EXPECT_EQ(r.valves[2].cluster, 0u);
+  EXPECT_EQ(r.models[0].first_valve, 2);
+  EXPECT_EQ(r.models[1].first_valve, 2);  // cluster 1's ring was a part of the large wheel
+  EXPECT_EQ(std::get<Circle3d>(r.models[1].shape).radius, 0.10);
+  EXPECT_EQ(r.models[2].first_valve, 0);
+  EXPECT_EQ(r.models[3].first_valve, 1);
+  // Without nesting nothing changes.
+  detail::drop_nested_valves(&r);
+  EXPECT_EQ(r.valves.size(), 3u);
 }
 
 TEST(ClusterModels, BadInput) {

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <utility>
+#include <variant>
 
 #include "detect/valve_evaluation.hpp"
 
@@ -93,17 +95,57 @@ TEST(ValveAccuracy, HeldOutPlantWalls) {
     RecordProperty(noise + "_median_axis_millideg", int(1e3 * ValveScore::median(s.axis_error_deg)));
     RecordProperty(noise + "_median_radius_um", int(1e6 * ValveScore::median(s.radius_error_m)));
     EXPECT_EQ(s.valves, 140u) << noise;
-    // Measured: Kinect 131 found, 137 detections, 2 false (elbows whose
-    // stubs add coverage), 4 duplicates; harsh 132 found, 136 detections,
-    // 2 false, 2 duplicates. Most misses are 4.6-5.3 cm rings at 1.3-1.8 m
-    // whose 1.5 cm hub fills the hole (no see-through on the first guess).
-    EXPECT_GE(s.found, harsh ? 130u : 129u) << noise << misses(s);
+    // Measured: Kinect 134 found, 136 detections, 2 false (elbows whose
+    // stubs add coverage), no duplicate, 1 radius more than 10 % off;
+    // harsh 133 found, 135 detections, 2 false, none. Before the search
+    // for a larger ring: 131 and 132 found, 4 and 2 duplicates (circles
+    // through part of a wheel). Most misses are 4.6-5.3 cm rings at 1.3-1.8
+    // m whose 1.5 cm hub fills the hole (no see-through on the first guess).
+    RecordProperty(noise + "_radius_off", int(s.radius_off));
+    EXPECT_GE(s.found, harsh ? 132u : 133u) << noise << misses(s);
     EXPECT_LE(s.false_detections, 3u) << noise << misses(s);
-    EXPECT_LE(s.duplicates, harsh ? 3u : 5u) << noise << misses(s);
+    EXPECT_LE(s.duplicates, 1u) << noise << misses(s);
+    EXPECT_LE(s.radius_off, 2u) << noise << misses(s);
     // Measured medians: centre 2.1 / 3.0 mm, axis 0.36 / 0.56 deg, R 0.9 mm.
     EXPECT_LE(ValveScore::median(s.centre_error_m), harsh ? 0.0035 : 0.0025) << noise;
     EXPECT_LE(ValveScore::median(s.axis_error_deg), harsh ? 0.7 : 0.5) << noise;
     EXPECT_LE(ValveScore::median(s.radius_error_m), 0.0012) << noise;
+  }
+}
+
+// Held-out walls where, before the search for a larger ring, a circle
+// through half a partly hidden wheel and its hub passed as the valve (0.4
+// to 0.8 of the wheel's radius, its centre several centimetres off), once
+// or in each of the two clusters a bar cut the wheel into, and the wheel
+// itself was not found. Each wheel must now be found once, at its own
+// radius. (Wall 22, not listed, improved only part of the way: its 10.7 cm
+// wheel went from a 7.2 cm circle to one of 8.6 cm.)
+TEST(ValveAccuracy, WheelsAreFoundWholeNotByAPart) {
+  const std::pair<std::uint64_t, bool> walls[] = {{48, false},  {73, false},  {73, true},
+                                                   {111, false}, {111, true}, {145, false}, {145, true}};
+  ClusterModelsWorkspace ws;
+  ClusterModelsResult r;
+  for (const auto& [seed, harsh] : walls) {
+    const ValveFrame f = testing::plant_wall_frame(seed, harsh);
+    ASSERT_TRUE(f.ok) << f.message;
+    detect_cluster_models(OrganizedView::of(f.cloud), ClusterModelOptions{}, &ws, &r);
+    ASSERT_TRUE(r.ok()) << r.message;
+    ValveScore s;
+    testing::score_valves(f, r, &s);
+    const std::string name = f.name + (harsh ? " (harsh)" : "");
+    EXPECT_EQ(s.found, s.valves) << name << misses(s);
+    EXPECT_EQ(s.duplicates, 0u) << name << misses(s);
+    EXPECT_EQ(s.false_detections, 0u) << name << misses(s);
+    EXPECT_EQ(s.radius_off, 0u) << name << misses(s);
+    // The ring models still describe their clusters: a valve each, and
+    // only the cluster's own share of a ring completed across clusters.
+    for (const ClusterModel& m : r.models) {
+      if (m.type != ModelType::kRing) continue;
+      EXPECT_LE(m.inlier_fraction, 1.0) << name;
+      ASSERT_GE(m.first_valve, 0) << name;
+      ASSERT_LT(std::size_t(m.first_valve), r.valves.size()) << name;
+      EXPECT_EQ(std::get<Circle3d>(m.shape).centre, r.valves[std::size_t(m.first_valve)].ring.centre) << name;
+    }
   }
 }
 

@@ -97,6 +97,7 @@ struct ValveScore {
   std::size_t detections = 0;
   std::size_t false_detections = 0;  ///< detections whose ring points are mostly not on a valve
   std::size_t duplicates = 0;        ///< detections on a valve that match none (off centre or a second circle)
+  std::size_t radius_off = 0;        ///< matches whose radius is more than 10 % off (a circle through part of the wheel)
   std::vector<double> centre_error_m, axis_error_deg, radius_error_m;
   std::vector<std::string> misses;   ///< frame names of missed valves and false detections (for messages)
 
@@ -149,6 +150,10 @@ inline void score_valves(const ValveFrame& f, const ClusterModelsResult& r, Valv
     const double c = std::min(1.0, std::abs(d.ring.normal.dot(t.normal_sensor)));
     s->axis_error_deg.push_back(std::acos(c) * 180.0 / kPi<double>);
     s->radius_error_m.push_back(std::abs(d.ring.radius - t.ring_radius_m));
+    if (std::abs(d.ring.radius - t.ring_radius_m) > 0.1 * t.ring_radius_m) {
+      ++s->radius_off;
+      s->misses.push_back(f.name + ": radius " + std::to_string(d.ring.radius) + " for " + std::to_string(t.ring_radius_m));
+    }
   }
   for (std::size_t k = 0; k < f.valves.size(); ++k) {
     if (f.valves[k].ring_returned_points < min_ring_points) continue;

@@ -29,6 +29,10 @@
 ///    with the points of nearby clusters inside its slab (a bar in front of
 ///    a ring cuts it into several clusters), refitted and tested again. A
 ///    ring that passes is a valve; its slab is claimed and the search goes on.
+///    A valve whose outer band shows points of its own layer may be a part
+///    of a larger wheel (a circle through half a wheel and its hub): a
+///    larger ring around it that passes and holds more points replaces it,
+///    and at the end no valve is kept inside the hole of a larger one.
 /// 4. Other models, for clusters without a ring: plane, sphere and
 ///    cylinder RANSAC; the best inlier fraction wins if it reaches
 ///    min_model_fraction, and is refined.
@@ -89,6 +93,7 @@ struct ClusterModelOptions {
   std::size_t min_ring_points = 40;
   double min_ring_density = 0.4;        ///< ring points over those a whole visible ring of its size would give, [0, 1]
   double max_plane_contact = 1.0;       ///< ring points next to removed-plane pixels, at most, [0, 1]
+  double larger_ring_evidence = 0.03;   ///< a valve is checked against a larger ring around it when this fraction of its outer band shows its layer, >= 0 (above 1: never)
   int max_circles_per_cluster = 4;      ///< ring searches per cluster, [1, 32]
   std::size_t max_fit_points = 600;     ///< the torus fit uses at most this many points (>= 50)
   std::size_t max_search_points = 2000; ///< ring searches and other models see a random subset of about this many of a cluster's points (0 = all, else >= 200); the final ring test sees all
@@ -136,6 +141,10 @@ struct ClusterModelOptions {
     if (min_ring_points < 3) return fail("min_ring_points = " + std::to_string(min_ring_points) + ", expected >= 3");
     if (!(min_ring_density >= 0 && min_ring_density <= 1))
       return fail("min_ring_density = " + std::to_string(min_ring_density) + ", expected in [0, 1]");
+    if (!(max_plane_contact >= 0 && max_plane_contact <= 1))
+      return fail("max_plane_contact = " + std::to_string(max_plane_contact) + ", expected in [0, 1]");
+    if (!(larger_ring_evidence >= 0))
+      return fail("larger_ring_evidence = " + std::to_string(larger_ring_evidence) + ", expected >= 0");
     if (max_circles_per_cluster < 1 || max_circles_per_cluster > 32)
       return fail("max_circles_per_cluster = " + std::to_string(max_circles_per_cluster) + ", expected in [1, 32]");
     if (max_search_points != 0 && max_search_points < 200)
@@ -200,8 +209,11 @@ struct RayCircleModel : PointModelBase {
   static constexpr int kSampleSize = 3;
   double min_radius = 0, max_radius = 1e9;
   double inv_lateral2 = 1, inv_axial2 = 1;  ///< 1 / tolerance^2 across / along the ray
+  bool enclose = false;                     ///< only circles with `enclosed` inside them
+  Vec3d enclosed = Vec3d::Zero();
   bool hypothesis(const std::uint32_t* s, Shape* out) const {
-    return circle_through(p(s[0]), p(s[1]), p(s[2]), out) && out->radius >= min_radius && out->radius <= max_radius;
+    return circle_through(p(s[0]), p(s[1]), p(s[2]), out) && out->radius >= min_radius && out->radius <= max_radius &&
+           (!enclose || (out->centre - enclosed).norm() < out->radius);
   }
   double distance(const Shape& c, std::size_t i) const {
     const Vec3d x = p(i);
@@ -258,6 +270,8 @@ struct ClusterModelsWorkspace {
   std::vector<std::uint8_t> mask, removed, claimed, flags;
   std::size_t width = 0;
   std::vector<Vec3f> points, subset, normals, fit, expanded;
+  std::vector<Vec3f> around;             ///< the search for a larger ring: the layer points around a valve just found ...
+  std::vector<std::uint32_t> set_aside;  ///< ... and the slab it claimed, unclaimed while the search runs
   std::vector<std::uint32_t> grid, inliers, expanded_grid;
   std::vector<Vec3f> plane_samples, plane_score;        ///< plane removal: grid samples, RANSAC score subset
   std::vector<std::uint8_t> plane_claim;                ///< plane removal: the plane whose band holds each pixel

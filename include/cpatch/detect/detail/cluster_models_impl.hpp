@@ -139,6 +139,29 @@ inline double plane_contact(const ClusterModelsWorkspace& ws) {
 
 constexpr double kSeeThroughSamples = 1024;
 
+/// Calls f(i) for the valid pixels i of a regular lattice of at most about
+/// kSeeThroughSamples pixels whose ray meets the plane of `c` at a distance
+/// in [inner, outer] from its centre: a fraction needs no more pixels, and
+/// a large ring close up spans 10^5.
+template <typename F>
+void for_each_plane_pixel(const OrganizedView& view, const PinholeIntrinsics& k, const Circle3d& c, double inner,
+                          double outer, F f) {
+  const PixelWindow w = projected_ball_window(k, c.centre.cast<float>(), float(outer));
+  const double area = double(w.u1 - w.u0 + 1) * double(w.v1 - w.v0 + 1);
+  const int step = std::max(1, int(std::ceil(std::sqrt(area / kSeeThroughSamples))));
+  for (int v = w.v0; v <= w.v1; v += step) {
+    for (int u = w.u0; u <= w.u1; u += step) {
+      const Vec3d ray((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+      const double den = c.normal.dot(ray);
+      if (std::abs(den) < 1e-9) continue;
+      const double r2 = ((c.normal.dot(c.centre) / den) * ray - c.centre).squaredNorm();  // where the ray meets the plane
+      if (r2 < inner * inner || r2 > outer * outer) continue;
+      const std::size_t i = view.index(u, v);
+      if (view.is_valid(i)) f(i);
+    }
+  }
+}
+
 /// Of the valid pixels whose ray crosses the ring's hole (inside R - a -
 /// margin on the ring's plane), the fraction that see a surface more than
 /// `behind` behind the ring's plane: a valve's hole shows the wall through
@@ -148,25 +171,11 @@ inline double see_through(const OrganizedView& view, const PinholeIntrinsics& k,
   const Circle3d& c = ring.circle;
   const double hole = c.radius - ring.tube_radius - tol.margin;
   if (!(hole > 0)) return 0.0;
-  const PixelWindow w = projected_ball_window(k, c.centre.cast<float>(), float(hole));
-  // A regular lattice of at most about kSeeThroughSamples pixels: a fraction
-  // needs no more, and a large ring close up spans 10^5 pixels.
-  const double area = double(w.u1 - w.u0 + 1) * double(w.v1 - w.v0 + 1);
-  const int step = std::max(1, int(std::ceil(std::sqrt(area / kSeeThroughSamples))));
   std::size_t behind = 0, seen = 0;
-  for (int v = w.v0; v <= w.v1; v += step) {
-    for (int u = w.u0; u <= w.u1; u += step) {
-      const Vec3d ray((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
-      const double den = c.normal.dot(ray);
-      if (std::abs(den) < 1e-9) continue;
-      const Vec3d x = (c.normal.dot(c.centre) / den) * ray;  // the ray meets the ring's plane
-      if ((x - c.centre).squaredNorm() > hole * hole) continue;
-      const std::size_t i = view.index(u, v);
-      if (!view.is_valid(i)) continue;
-      ++seen;
-      behind += c.normal.dot(Vec3f(view.point(i)).cast<double>() - c.centre) < -behind_m ? 1 : 0;
-    }
-  }
+  for_each_plane_pixel(view, k, c, 0.0, hole, [&](std::size_t i) {
+    ++seen;
+    behind += c.normal.dot(Vec3f(view.point(i)).cast<double>() - c.centre) < -behind_m ? 1 : 0;
+  });
   return seen ? double(behind) / double(seen) : 0.0;
 }
 
@@ -238,6 +247,202 @@ inline bool complete_ring(const ClusterModelOptions& o, std::uint32_t cluster, d
   return true;
 }
 
+/// The RANSAC circle model for ring fronts among `pts` at depth about z,
+/// with radii from min_radius up: RANSAC sees the tube's front, up to a
+/// tube radius off the centre circle.
+inline RayCircleModel ring_circle_model(Span<const Vec3f> pts, const ClusterModelOptions& o, double z, double min_radius) {
+  const double sa = o.refinement.axial_sigma_per_m2 * z * z, sl = o.refinement.lateral_sigma_per_m * z;
+  RayCircleModel m;
+  m.points = pts;
+  m.min_radius = min_radius;
+  m.max_radius = o.max_radius + o.max_tube_radius;
+  const double tl = o.max_tube_radius + o.noise_sigmas * sl, ta = o.max_tube_radius + o.noise_sigmas * sa;
+  m.inv_lateral2 = 1.0 / (tl * tl);
+  m.inv_axial2 = 1.0 / (ta * ta);
+  return m;
+}
+
+inline RansacOptions ring_circle_ransac(const ClusterModelOptions& o) {
+  RansacOptions ro = o.circle_ransac;
+  ro.threshold = 1.0;  // ring_circle_model's distances are in tolerances
+  if (ro.max_sample_span == 0) ro.max_sample_span = 2.0 * (o.max_radius + o.max_tube_radius);
+  return ro;
+}
+
+/// The grid indices of the slab complete_ring just claimed (flags != 0 of
+/// ws->expanded), into `out`.
+inline void slab_claims(const ClusterModelsWorkspace& ws, std::vector<std::uint32_t>* out) {
+  out->clear();
+  for (std::size_t i = 0; i < ws.expanded.size(); ++i) {
+    if (ws.flags[i] != 0) out->push_back(ws.expanded_grid[i]);
+  }
+}
+
+inline void set_claims(const std::vector<std::uint32_t>& idx, std::uint8_t value, ClusterModelsWorkspace* ws) {
+  for (std::uint32_t i : idx) ws->claimed[i] = value;
+}
+
+/// From a first guess `ring` on `pts` (standing for `scale` times as many
+/// points) to a valve: cheap evidence first, on the guess, then fits on a
+/// third of the points, so most guesses die before any least squares; a
+/// promising ring that `wanted` accepts is completed from the slab of
+/// every cluster (complete_ring). True when it appended a valve.
+template <typename Wanted>
+bool grow_ring(const OrganizedView& view, const GridClusters& clusters, const ClusterModelOptions& o,
+               std::uint32_t cluster, double z, std::uint64_t seed, Span<const Vec3f> pts, double scale, RingFit ring,
+               Wanted wanted, ClusterModelsWorkspace* ws, std::vector<ValveDetection>* valves) {
+  const RingTolerances guess_tol = ring_tolerances(o, z, ring.tube_radius, ws->focal_px);
+  // The see-through test reads at most kSeeThroughSamples pixels of the
+  // hole, fewer than the cluster's points: it goes first, and it rejects
+  // spheres, boxes, gauges and pipe arcs (most guesses) before any fit.
+  if (!(see_through(view, ws->intrinsics, ring, guess_tol, see_through_depth(o, ring, z)) >=
+        o.early_see_through_fraction * o.min_see_through)) {
+    return false;
+  }
+  const RingStatistics guess = scale_counts(ring_statistics(pts, ring, guess_tol), scale);
+  if (!(guess.ring_points >= o.min_ring_points && guess.coverage >= o.min_partial_coverage &&
+        guess.density >= 0.5 * o.min_ring_density)) {
+    return false;
+  }
+  ClusterModelOptions quick = o;  // the cluster-level test needs a fair fit, not the final one
+  quick.refinement.max_iterations = std::min(o.refinement.max_iterations, 8);
+  if (!polish_ring(pts, quick, z, seed + 3, std::max<std::size_t>(50, o.max_fit_points / 4), 1, ws, &ring, scale)) {
+    return false;
+  }
+  const RingTolerances tol = ring_tolerances(o, z, ring.tube_radius, ws->focal_px);
+  const RingStatistics stats = scale_counts(ring_statistics(pts, ring, tol), scale);
+  const bool promising = ring_passes(o, ring, stats, o.min_partial_coverage) && wanted(ring, stats);
+  if (ws->candidates) ws->candidates->push_back({cluster, false, promising, ring, stats});
+  if (!promising) return false;
+  gather_slab(view, clusters, ring, tol, ws);
+  return complete_ring(o, cluster, z, seed + 2, ring, ws, valves);
+}
+
+/// Of the valid pixels whose ray crosses the ring's plane in the band just
+/// outside the ring (from its outer edge out by half a ring radius), the
+/// fraction that see a point of the ring's layer there, not of a removed
+/// plane: about 0 around a whole wheel (the wall shows there, or nothing),
+/// more where the ring is part of a larger one.
+inline double outer_layer_fraction(const OrganizedView& view, const PinholeIntrinsics& k, const RingFit& ring,
+                                   const RingTolerances& tol, double depth_tolerance,
+                                   const std::vector<std::uint8_t>& removed) {
+  const Circle3d& c = ring.circle;
+  const double a = ring.tube_radius, inner = c.radius + a + tol.margin, outer = inner + 0.5 * c.radius;
+  const double layer = a + depth_tolerance;
+  std::size_t in = 0, seen = 0;
+  for_each_plane_pixel(view, k, c, inner, outer, [&](std::size_t i) {
+    ++seen;
+    if (i < removed.size() && removed[i]) return;
+    const Vec3d d = Vec3f(view.point(i)).cast<double>() - c.centre;
+    const double h = c.normal.dot(d);
+    if (std::abs(h) > layer) return;
+    const double rho2 = (d - h * c.normal).squaredNorm();
+    in += rho2 > inner * inner && rho2 < outer * outer ? 1 : 0;
+  });
+  return seen ? double(in) / double(seen) : 0.0;
+}
+
+/// Whether `centre` lies inside the hole of valve `big`.
+inline bool inside_hole(const Vec3d& centre, const ValveDetection& big) {
+  return (centre - big.ring.centre).norm() < big.ring.radius - big.tube_radius;
+}
+
+/// A circle through one half of a partly hidden wheel and through its hub
+/// and spokes can pass every ring test at about 0.6 of the wheel's radius,
+/// its centre some 0.6 R off the wheel's; the wheel's other half is then
+/// too short an arc to be found. So a valve just found whose outer band
+/// shows points of its layer (larger_ring_evidence; around a whole wheel
+/// the wall shows there) is checked against a larger ring around it:
+/// RANSAC over the layer points of every cluster within three times its
+/// radius, for circles that reach half a tube radius beyond its centre
+/// circle (else RANSAC finds it again), whose radius is at most 2.5 times
+/// its own and which enclose its centre, then the steps of any first guess.
+/// A larger ring that passes every test, holds more ring points and has
+/// the valve's centre inside its hole replaces it: a wheel's parts make no
+/// ring larger than the wheel, and wheels do not nest. True when it did;
+/// a ring that replaced another is checked again without the evidence
+/// test: it may still be a part, with less of the wheel outside it.
+inline bool prefer_larger_ring(const OrganizedView& view, const GridClusters& clusters, const ClusterModelOptions& o,
+                               double z, std::uint64_t seed, bool replacement, ClusterModelsWorkspace* ws,
+                               std::vector<ValveDetection>* valves) {
+  // Copies: the valves may grow while it runs.
+  const RingFit small{valves->back().ring, valves->back().tube_radius, valves->back().fit};
+  const std::size_t small_points = valves->back().stats.ring_points;
+  const std::uint32_t cluster = valves->back().cluster;
+  // The larger ring must reach half a tube radius beyond the small ring's
+  // centre circle, or RANSAC finds the small ring again.
+  const double larger = small.circle.radius + 0.5 * small.tube_radius;
+  if (larger > o.max_radius) return false;
+  const RingTolerances tol = ring_tolerances(o, z, small.tube_radius, ws->focal_px);
+  const double depth_tol = o.noise_sigmas * o.refinement.axial_sigma_per_m2 * z * z + tol.residual_floor;
+  if (!replacement &&
+      !(outer_layer_fraction(view, ws->intrinsics, small, tol, depth_tol, ws->removed) >= o.larger_ring_evidence)) {
+    return false;
+  }
+  std::vector<std::uint32_t>& small_claims = ws->set_aside;
+  slab_claims(*ws, &small_claims);
+  set_claims(small_claims, 0, ws);  // the larger ring may need them
+  RingFit region;
+  region.circle = small.circle;
+  region.circle.radius = std::min(3.0 * small.circle.radius, o.max_radius);
+  region.tube_radius = o.max_tube_radius;
+  gather_slab(view, clusters, region, ring_tolerances(o, z, region.tube_radius, ws->focal_px), ws);
+  ws->around = ws->expanded;  // grow_ring gathers its own slab into ws->expanded
+  // The quick polish often returns to the small ring: no completion then.
+  auto larger_than_small = [&](const RingFit& r, const RingStatistics& s) {
+    return r.circle.radius >= larger && s.ring_points > small_points &&
+           (small.circle.centre - r.circle.centre).norm() < r.circle.radius - r.tube_radius;
+  };
+  bool replaced = false;
+  // A few circles, each without the inliers of those before: a large circle
+  // through clutter around the wheel can hold the most inliers.
+  for (int attempt = 0; attempt < 3 && !replaced; ++attempt) {
+    // A circle through part of a wheel and its hub spans at least about
+    // half the wheel: 2.5 times its radius bounds the wheel's.
+    RayCircleModel m = ring_circle_model(ws->around, o, z, larger);
+    m.max_radius = std::min(m.max_radius, 2.5 * small.circle.radius + o.max_tube_radius);
+    m.enclose = true;  // the wheel has the small ring's centre in its hole
+    m.enclosed = small.circle.centre;
+    RansacOptions ro = ring_circle_ransac(o);
+    ro.seed = seed + 7919u * std::uint64_t(attempt);
+    const auto r = ransac(m, ro);
+    if (!r.ok()) break;
+    ransac_inliers(m, r.shape, 1.0, &ws->inliers);
+    // RANSAC's tolerance is wider than the ring test's: a circle with no
+    // more inliers than the small ring has ring points cannot hold more
+    // (nor can the circles after it, which RANSAC scored lower).
+    if (ws->inliers.size() <= small_points) break;
+    ws->fit.resize(ws->inliers.size());
+    for (std::size_t i = 0; i < ws->inliers.size(); ++i) ws->fit[i] = ws->around[ws->inliers[i]];
+    RingFit ring;
+    if (initial_ring(ws->fit, o, &ring) && ring.circle.radius > small.circle.radius &&
+        grow_ring(view, clusters, o, cluster, z, ro.seed, ws->around, 1.0, ring, larger_than_small, ws, valves)) {
+      const ValveDetection& big = valves->back();
+      replaced = big.ring.radius >= larger && big.stats.ring_points > small_points && inside_hole(small.circle.centre, big);
+      if (replaced) break;
+      for (std::size_t i = 0; i < ws->expanded.size(); ++i) {
+        if (ws->flags[i] != 0) ws->claimed[ws->expanded_grid[i]] = 0;
+      }
+      valves->pop_back();
+    }
+    std::size_t kept = 0, next = 0;  // drop this circle's inliers (sorted ascending)
+    for (std::size_t i = 0; i < ws->around.size(); ++i) {
+      if (next < ws->inliers.size() && ws->inliers[next] == i) {
+        ++next;
+        continue;
+      }
+      ws->around[kept++] = ws->around[i];
+    }
+    ws->around.resize(kept);
+  }
+  if (replaced) {
+    valves->erase(valves->end() - 2);  // the small ring
+  } else {
+    set_claims(small_claims, 1, ws);
+  }
+  return replaced;
+}
+
 /// One ring search on the cluster's remaining points (ws->points, ws->grid):
 /// true when it found a valve (appended to `valves`). The points it
 /// explains leave the cluster either way.
@@ -245,18 +450,8 @@ inline bool search_ring(const OrganizedView& view, const GridClusters& clusters,
                         std::uint32_t cluster, int attempt, ClusterModelsWorkspace* ws,
                         std::vector<ValveDetection>* valves) {
   const double z = median_depth(ws->points);
-  const double sa = o.refinement.axial_sigma_per_m2 * z * z, sl = o.refinement.lateral_sigma_per_m * z;
-  RayCircleModel m;
-  m.points = ws->points;
-  // RANSAC sees the tube's front, up to a tube radius off the centre circle.
-  m.min_radius = std::max(0.0, o.min_radius - o.max_tube_radius);
-  m.max_radius = o.max_radius + o.max_tube_radius;
-  const double tl = o.max_tube_radius + o.noise_sigmas * sl, ta = o.max_tube_radius + o.noise_sigmas * sa;
-  m.inv_lateral2 = 1.0 / (tl * tl);
-  m.inv_axial2 = 1.0 / (ta * ta);
-  RansacOptions ro = o.circle_ransac;
-  ro.threshold = 1.0;
-  if (ro.max_sample_span == 0) ro.max_sample_span = 2.0 * (o.max_radius + o.max_tube_radius);
+  const RayCircleModel m = ring_circle_model(ws->points, o, z, std::max(0.0, o.min_radius - o.max_tube_radius));
+  RansacOptions ro = ring_circle_ransac(o);
   ro.seed = o.circle_ransac.seed + 7919u * cluster + 104729u * std::uint64_t(attempt);
   const auto r = ransac(m, ro);
   if (!r.ok()) {
@@ -268,36 +463,10 @@ inline bool search_ring(const OrganizedView& view, const GridClusters& clusters,
   ws->fit.resize(ws->inliers.size());
   for (std::size_t i = 0; i < ws->inliers.size(); ++i) ws->fit[i] = ws->points[ws->inliers[i]];
   RingFit ring;
-  bool valve = false;
-  // Cheap evidence first, on the guess, then fits on a third of the points:
-  // most hypotheses die before any least squares.
-  auto hopeful = [&](const RingFit& r) {
-    const RingTolerances tol = ring_tolerances(o, z, r.tube_radius, ws->focal_px);
-    // The see-through test reads at most kSeeThroughSamples pixels of the
-    // hole, fewer than the cluster's points: it goes first, and it rejects
-    // spheres, boxes, gauges and pipe arcs (most guesses) before any fit.
-    if (!(see_through(*ws->view, ws->intrinsics, r, tol, see_through_depth(o, r, z)) >=
-          o.early_see_through_fraction * o.min_see_through)) {
-      return false;
-    }
-    const RingStatistics s = scale_counts(ring_statistics(ws->points, r, tol), ws->point_scale);
-    return s.ring_points >= o.min_ring_points && s.coverage >= o.min_partial_coverage &&
-           s.density >= 0.5 * o.min_ring_density;
-  };
-  ClusterModelOptions quick = o;  // the cluster-level test needs a fair fit, not the final one
-  quick.refinement.max_iterations = std::min(o.refinement.max_iterations, 8);
-  if (initial_ring(ws->fit, o, &ring) && hopeful(ring) &&
-      polish_ring(ws->points, quick, z, ro.seed + 3, std::max<std::size_t>(50, o.max_fit_points / 4), 1, ws, &ring,
-                  ws->point_scale)) {
-    const RingStatistics stats = scale_counts(
-        ring_statistics(ws->points, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px)), ws->point_scale);
-    const bool promising = ring_passes(o, ring, stats, o.min_partial_coverage);
-    if (ws->candidates) ws->candidates->push_back({cluster, false, promising, ring, stats});
-    if (promising) {
-      gather_slab(view, clusters, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px), ws);
-      valve = complete_ring(o, cluster, z, ro.seed + 2, ring, ws, valves);
-    }
-  }
+  bool valve = initial_ring(ws->fit, o, &ring) &&
+               grow_ring(view, clusters, o, cluster, z, ro.seed, ws->points, ws->point_scale, ring,
+                         [](const RingFit&, const RingStatistics&) { return true; }, ws, valves);
+  for (std::uint64_t k = 0; valve && prefer_larger_ring(view, clusters, o, z, ro.seed + 5 + k, k > 0, ws, valves);) ++k;
   // Drop what this search explained: the claimed slab, or the RANSAC inliers.
   std::vector<std::uint8_t> drop(ws->points.size(), 0);
   if (valve) {
@@ -327,6 +496,41 @@ inline void suppress_duplicates(std::size_t first, std::vector<ValveDetection>* 
     if (dup) v.erase(v.begin() + std::ptrdiff_t(i));
     else ++i;
   }
+}
+
+/// Drops every valve whose centre lies inside the hole of a larger valve
+/// (by at least half its tube radius): wheels do not nest, and such a ring
+/// is a part of the larger wheel found from another cluster (the other half
+/// of a wheel a bar splits in two). The ring models of the clusters whose
+/// valve is dropped then point to the larger valve.
+inline void drop_nested_valves(ClusterModelsResult* out) {
+  auto& v = out->valves;
+  std::vector<std::size_t> host(v.size());  // the largest valve whose hole holds each valve's centre, or itself
+  std::vector<int> index(v.size());         // each kept valve's index after the drop
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    host[i] = i;
+    for (std::size_t j = 0; j < v.size(); ++j) {
+      if (v[i].ring.radius + 0.5 * v[i].tube_radius <= v[j].ring.radius && inside_hole(v[i].ring.centre, v[j]) &&
+          (host[i] == i || v[j].ring.radius > v[host[i]].ring.radius)) {
+        host[i] = j;
+      }
+    }
+  }
+  int kept = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) index[i] = host[i] == i ? kept++ : -1;
+  if (kept == int(v.size())) return;
+  for (ClusterModel& m : out->models) {
+    if (m.type != ModelType::kRing || m.first_valve < 0) continue;
+    std::size_t i = std::size_t(m.first_valve);
+    while (host[i] != i) i = host[i];  // a host lies in no larger ring of its own, or its host does
+    m.first_valve = index[i];
+    m.shape = v[i].ring;
+  }
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (host[i] == i) v[w++] = std::move(v[i]);
+  }
+  v.resize(w);
 }
 
 /// Unit normal at grid point `i` by PCA over a (2 half + 1)^2 window of
@@ -469,8 +673,11 @@ inline void cluster_model(const OrganizedView& view, const ClusterModelOptions& 
     const ValveDetection& v = out->valves[before];
     model.type = ModelType::kRing;
     model.shape = v.ring;
-    model.inliers = v.inliers.size();
-    model.inlier_fraction = double(v.inliers.size()) / double(out->clusters.cluster_size(k));
+    // The ring's points of this cluster: a ring completed from the slab
+    // holds points of nearby clusters too.
+    model.inliers = 0;
+    for (std::uint32_t i : v.inliers) model.inliers += out->clusters.labels[i] == std::int32_t(k) ? 1 : 0;
+    model.inlier_fraction = double(model.inliers) / double(out->clusters.cluster_size(k));
     model.first_valve = int(before);
   } else if (options.fit_other_models) {
     gather_cluster(view, out->clusters, k, ws, options.max_search_points, options.circle_ransac.seed + 15485867u * k);
@@ -504,6 +711,7 @@ inline void cluster_models_fit(const OrganizedView& view, const ClusterModelOpti
     suppress_duplicates(before, &out->valves);
     cluster_model(view, options, k, before, ws, out);
   }
+  drop_nested_valves(out);
 }
 
 }  // namespace detail
