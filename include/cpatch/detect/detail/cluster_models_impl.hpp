@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace cpatch {
@@ -387,7 +388,7 @@ inline bool prefer_larger_ring(const OrganizedView& view, const GridClusters& cl
   region.circle.radius = std::min(3.0 * small.circle.radius, o.max_radius);
   region.tube_radius = o.max_tube_radius;
   gather_slab(view, clusters, region, ring_tolerances(o, z, region.tube_radius, ws->focal_px), ws);
-  ws->around = ws->expanded;  // grow_ring gathers its own slab into ws->expanded
+  std::swap(ws->around, ws->expanded);  // grow_ring gathers its own slab into ws->expanded
   // The quick polish often returns to the small ring: no completion then.
   auto larger_than_small = [&](const RingFit& r, const RingStatistics& s) {
     return r.circle.radius >= larger && s.ring_points > small_points &&
@@ -396,7 +397,7 @@ inline bool prefer_larger_ring(const OrganizedView& view, const GridClusters& cl
   bool replaced = false;
   // A few circles, each without the inliers of those before: a large circle
   // through clutter around the wheel can hold the most inliers.
-  for (int attempt = 0; attempt < 3 && !replaced; ++attempt) {
+  for (int attempt = 0; attempt < 3; ++attempt) {
     // A circle through part of a wheel and its hub spans at least about
     // half the wheel: 2.5 times its radius bounds the wheel's.
     RayCircleModel m = ring_circle_model(ws->around, o, z, larger);
@@ -505,6 +506,7 @@ inline void suppress_duplicates(std::size_t first, std::vector<ValveDetection>* 
 /// valve is dropped then point to the larger valve.
 inline void drop_nested_valves(ClusterModelsResult* out) {
   auto& v = out->valves;
+  if (v.size() < 2) return;  // nothing to nest: no allocation on most frames
   std::vector<std::size_t> host(v.size());  // the largest valve whose hole holds each valve's centre, or itself
   std::vector<int> index(v.size());         // each kept valve's index after the drop
   for (std::size_t i = 0; i < v.size(); ++i) {
