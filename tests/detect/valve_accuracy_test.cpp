@@ -45,11 +45,11 @@ ValveScore detect_and_score(int first, int last, MakeFrame frame) {
 TEST(ValveAccuracy, ExperimentSetFiftyFrames) {
   const ValveScore s = detect_and_score(0, 49, [](int i) { return testing::experiment_frame(i); });
   EXPECT_EQ(s.valves, 50u);
-  // Measured: 46 of 50 found (42 before the plane removal kept the back of
-  // far rings). The misses: the thick 5.5 cm ring whose hub and tube fill
-  // its hole (3 frames, 1.4-2.6 m: no see-through) and a 7.4 cm ring at
-  // 3.0 m.
-  EXPECT_GE(s.found, 45u) << misses(s);
+  // Measured: 47 of 50 found (42 before the plane removal kept the back of
+  // far rings; 46 with min_see_through 0.1, which missed a 7.4 cm ring at
+  // 3.0 m showing 0.089). The misses: the thick 5.5 cm ring whose hub and
+  // tube fill its hole (3 frames, 1.4-2.6 m: no see-through).
+  EXPECT_GE(s.found, 46u) << misses(s);
   // Measured: no false detection and no duplicate on the 50 frames.
   EXPECT_LE(s.false_detections, 1u) << misses(s);
   EXPECT_LE(s.duplicates, 1u) << misses(s);
@@ -97,12 +97,13 @@ TEST(ValveAccuracy, HeldOutPlantWalls) {
     EXPECT_EQ(s.valves, 140u) << noise;
     // Measured: Kinect 134 found, 136 detections, 2 false (elbows whose
     // stubs add coverage), no duplicate, 1 radius more than 10 % off;
-    // harsh 133 found, 135 detections, 2 false, none. Before the search
+    // harsh 135 found (133 with min_see_through 0.1), 137 detections, 2
+    // false, none. Before the search
     // for a larger ring: 131 and 132 found, 4 and 2 duplicates (circles
     // through part of a wheel). Most misses are 4.6-5.3 cm rings at 1.3-1.8
     // m whose 1.5 cm hub fills the hole (no see-through on the first guess).
     RecordProperty(noise + "_radius_off", int(s.radius_off));
-    EXPECT_GE(s.found, harsh ? 132u : 133u) << noise << misses(s);
+    EXPECT_GE(s.found, harsh ? 134u : 133u) << noise << misses(s);
     EXPECT_LE(s.false_detections, 3u) << noise << misses(s);
     EXPECT_LE(s.duplicates, 1u) << noise << misses(s);
     EXPECT_LE(s.radius_off, 2u) << noise << misses(s);

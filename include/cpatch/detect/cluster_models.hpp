@@ -85,7 +85,7 @@ struct ClusterModelOptions {
   RansacOptions circle_ransac{1.0, 300, 0.99, 250, 10, 0.3, 0.0, 1};  ///< threshold in units of the tolerance; span set from max_radius
   double min_inlier_fraction = 0.65;    ///< ring tests (ring_validation.hpp)
   double max_hole_ratio = 1.0;          ///< a ring's hole is emptier than its ring band (ring_validation.hpp) ...
-  double min_see_through = 0.1;         ///< ... and shows this fraction of pixels behind the ring (the wall through the spokes)
+  double min_see_through = 0.06;        ///< ... and shows this fraction of pixels behind the ring (the wall through the spokes; a 7 cm ring at 3 m whose hub fills half its hole shows 0.09)
   double see_through_sigmas = 1.5;      ///< "behind" is more than a + this many depth sigmas behind the ring's plane
   double early_see_through_fraction = 0.5;  ///< a first guess must show this fraction of min_see_through to be fitted, [0, 1]
   double min_coverage = 0.65;           ///< of the sectors not hidden; a half-torus elbow with its stubs covers about 0.56
