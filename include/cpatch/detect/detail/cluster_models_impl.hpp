@@ -283,6 +283,14 @@ inline void set_claims(const std::vector<std::uint32_t>& idx, std::uint8_t value
   for (std::uint32_t i : idx) ws->claimed[i] = value;
 }
 
+/// A first guess's density, before any fit, must reach this fraction of
+/// min_ring_density. The quick polish seldom raises it by much: of 2488
+/// guesses polished on the experiment and plant walls 1-220 (both noises),
+/// the 795 below 0.75 of it gave 2 promising rings (both with a tube radius
+/// guessed 50 % too wide: density goes with 1 / a), and skipping them
+/// changes no score there (found, false, duplicates, median errors).
+constexpr double kGuessDensityFraction = 0.75;
+
 /// From a first guess `ring` on `pts` (standing for `scale` times as many
 /// points) to a valve: cheap evidence first, on the guess, then fits on a
 /// third of the points, so most guesses die before any least squares; a
@@ -302,7 +310,7 @@ bool grow_ring(const OrganizedView& view, const GridClusters& clusters, const Cl
   }
   const RingStatistics guess = scale_counts(ring_statistics(pts, ring, guess_tol), scale);
   if (!(guess.ring_points >= o.min_ring_points && guess.coverage >= o.min_partial_coverage &&
-        guess.density >= 0.5 * o.min_ring_density)) {
+        guess.density >= kGuessDensityFraction * o.min_ring_density)) {
     return false;
   }
   ClusterModelOptions quick = o;  // the cluster-level test needs a fair fit, not the final one
