@@ -167,8 +167,8 @@ inline void link_grid(const OrganizedView& view, const std::uint8_t* mask, const
 /// entries). `out` is overwritten; its buffers are reused.
 inline void grid_clusters(const OrganizedView& view, const GridClusteringOptions& options, Span<const std::uint8_t> mask,
                           GridClusters* out) {
-  out->reset(view.size());
   auto fail = [&](ClusteringStatus s, const std::string& m) {
+    out->reset(view.size());
     out->status = s;
     out->message = m;
   };
@@ -182,7 +182,12 @@ inline void grid_clusters(const OrganizedView& view, const GridClusteringOptions
     return fail(ClusteringStatus::kMaskSizeMismatch,
                 "mask has " + std::to_string(mask.size()) + " entries, the cloud " + std::to_string(view.size()));
   }
-  // `labels` doubles as the union-find forest, then holds root sizes, then cluster numbers.
+  // `labels` doubles as the union-find forest, then holds root sizes, then
+  // cluster numbers. link_grid writes every pixel, so it is not filled first.
+  out->status = ClusteringStatus::kOk;
+  out->message.clear();
+  out->dropped_points = 0;
+  out->labels.resize(view.size());
   std::int32_t* parent = out->labels.data();
   detail::link_grid(view, mask.empty() ? nullptr : mask.data(), options, parent);
   const std::size_t n = view.size();
