@@ -1,5 +1,6 @@
 #include "cpatch/detect/grid_clustering.hpp"
 
+#include <algorithm>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -128,6 +129,33 @@ TEST(GridClusters, BadInput) {
     EXPECT_NE(why.find("GridClusteringOptions."), std::string::npos);
     EXPECT_EQ(grid_clusters(OrganizedView::of(cloud), o).status, ClusteringStatus::kInvalidOptions);
   }
+}
+
+// A refused input empties a reused result: no clusters, every label -1
+// (the label image is written, not filled, on the way to clusters).
+TEST(GridClusters, RefusedInputEmptiesAReusedResult) {
+  const OrganizedCloud cloud = spheres_scene();
+  GridClusters c;
+  grid_clusters(OrganizedView::of(cloud), {}, {}, &c);
+  ASSERT_TRUE(c.ok());
+  ASSERT_FALSE(c.empty());
+  const std::vector<std::uint8_t> short_mask(10, 1);
+  grid_clusters(OrganizedView::of(cloud), {}, short_mask, &c);
+  EXPECT_EQ(c.status, ClusteringStatus::kMaskSizeMismatch);
+  EXPECT_NE(c.message.find("mask has 10 entries"), std::string::npos) << c.message;
+  EXPECT_TRUE(c.empty());
+  EXPECT_TRUE(c.indices.empty());
+  EXPECT_EQ(c.dropped_points, 0u);
+  ASSERT_EQ(c.labels.size(), cloud.size());
+  EXPECT_TRUE(std::all_of(c.labels.begin(), c.labels.end(), [](std::int32_t l) { return l == -1; }));
+  GridClusteringOptions bad;
+  bad.connectivity = 6;
+  grid_clusters(OrganizedView::of(cloud), {}, {}, &c);
+  grid_clusters(OrganizedView::of(cloud), bad, {}, &c);
+  EXPECT_EQ(c.status, ClusteringStatus::kInvalidOptions);
+  EXPECT_NE(c.message.find("connectivity"), std::string::npos) << c.message;
+  EXPECT_TRUE(c.empty());
+  EXPECT_TRUE(std::all_of(c.labels.begin(), c.labels.end(), [](std::int32_t l) { return l == -1; }));
 }
 
 TEST(GridClusters, ResultBuffersAreReused) {

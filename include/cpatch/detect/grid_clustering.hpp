@@ -85,11 +85,16 @@ struct GridClusters {
   bool ok() const { return status == ClusteringStatus::kOk; }
   /// Empties the result for a grid of `pixels` points (buffers are kept).
   void reset(std::size_t pixels) {
+    reset_unlabelled(pixels);
+    std::fill(labels.begin(), labels.end(), -1);
+  }
+  /// As reset, but the label values are left to a pass that writes every pixel.
+  void reset_unlabelled(std::size_t pixels) {
     status = ClusteringStatus::kOk;
     message.clear();
     indices.clear();
     offsets.assign(1, 0);
-    labels.assign(pixels, -1);
+    labels.resize(pixels);
     dropped_points = 0;
   }
   std::size_t size() const { return offsets.empty() ? 0 : offsets.size() - 1; }
@@ -167,8 +172,9 @@ inline void link_grid(const OrganizedView& view, const std::uint8_t* mask, const
 /// entries). `out` is overwritten; its buffers are reused.
 inline void grid_clusters(const OrganizedView& view, const GridClusteringOptions& options, Span<const std::uint8_t> mask,
                           GridClusters* out) {
+  out->reset_unlabelled(view.size());  // link_grid writes every label
   auto fail = [&](ClusteringStatus s, const std::string& m) {
-    out->reset(view.size());
+    std::fill(out->labels.begin(), out->labels.end(), -1);
     out->status = s;
     out->message = m;
   };
@@ -182,12 +188,7 @@ inline void grid_clusters(const OrganizedView& view, const GridClusteringOptions
     return fail(ClusteringStatus::kMaskSizeMismatch,
                 "mask has " + std::to_string(mask.size()) + " entries, the cloud " + std::to_string(view.size()));
   }
-  // `labels` doubles as the union-find forest, then holds root sizes, then
-  // cluster numbers. link_grid writes every pixel, so it is not filled first.
-  out->status = ClusteringStatus::kOk;
-  out->message.clear();
-  out->dropped_points = 0;
-  out->labels.resize(view.size());
+  // `labels` doubles as the union-find forest, then holds root sizes, then cluster numbers.
   std::int32_t* parent = out->labels.data();
   detail::link_grid(view, mask.empty() ? nullptr : mask.data(), options, parent);
   const std::size_t n = view.size();
