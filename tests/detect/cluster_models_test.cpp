@@ -6,6 +6,7 @@
 #include <variant>
 
 #include "cloud/synthetic_scene.hpp"
+#include "detect/valve_evaluation.hpp"
 #include "support/test_helpers.hpp"
 
 namespace cpatch {
@@ -139,6 +140,45 @@ TEST(ClusterModels, SpheresAndBoxesAreNotValves) {
   }
 }
 
+// A small wheel (outer radius 7.2 cm: R 4.9 cm, tube 2.3 cm, hub 1.5 cm)
+// seen from the front at 1.2-1.8 m. The hole's test region (R - a - margin)
+// is about the hub's size, so the hub fills it; the wall still shows
+// around the hub, and the hub route of the hole test accepts the wheel.
+TEST(ClusterModels, SmallWheelWhoseHubFillsTheHole) {
+  ClusterModelOptions off;
+  off.max_hub_hole_ratio = off.max_hole_ratio;
+  int with = 0, without = 0, frames = 0;
+  for (double dish : {-0.01, 0.0}) {
+    for (double distance : {1.2, 1.5, 1.8}) {
+      sim::ValveSceneOptions so;
+      so.valve = sim::ValveOptions::from_outer_radius(0.072, 0.046);
+      so.valve.dish_m = dish;
+      so.sensor_distance_m = distance;
+      const sim::SceneResult scene = sim::make_valve_scene(so);
+      ASSERT_TRUE(scene.ok()) << scene.message;
+      for (std::uint64_t seed : {1u, 2u}) {
+        const testing::ValveFrame f =
+            testing::render_valve_frame(scene.scene, scene.scene.T_world_sensor_default, seed, false, "small wheel");
+        ASSERT_EQ(f.valves.size(), 1u);
+        auto found = [&](const ClusterModelOptions& o) {
+          const ClusterModelsResult r = detect_cluster_models(OrganizedView::of(f.cloud), o);
+          EXPECT_TRUE(r.ok()) << r.message;
+          for (const ValveDetection& v : r.valves) {
+            if ((v.ring.centre - f.valves[0].centre_sensor).norm() < 0.5 * f.valves[0].ring_radius_m) return 1;
+          }
+          return 0;
+        };
+        ++frames;
+        with += found(ClusterModelOptions{});
+        without += found(off);
+      }
+    }
+  }
+  // Measured: 11 of the 12 frames with the hub route, 9 without it.
+  EXPECT_GE(with, 10) << frames;
+  EXPECT_GT(with, without);
+}
+
 TEST(ClusterModels, SubsetSearchesMatchFullSearches) {
   // A large close valve: its cluster far exceeds max_search_points, and the
   // subset search must find the same ring as the search on all points.
@@ -175,6 +215,9 @@ TEST(ClusterModels, NewOptionsAreValidated) {
   expect_refused("max_plane_contact", [](ClusterModelOptions& o) { o.max_plane_contact = 1.5; });
   expect_refused("larger_ring_evidence", [](ClusterModelOptions& o) { o.larger_ring_evidence = -0.1; });
   expect_refused("larger_ring_evidence", [](ClusterModelOptions& o) { o.larger_ring_evidence = std::nan(""); });
+  expect_refused("max_hub_hole_ratio", [](ClusterModelOptions& o) { o.max_hub_hole_ratio = std::nan(""); });
+  expect_refused("hub_see_through", [](ClusterModelOptions& o) { o.hub_see_through = 1.5; });
+  expect_refused("hub_min_coverage", [](ClusterModelOptions& o) { o.hub_min_coverage = -0.1; });
   ClusterModelOptions o;
   o.max_search_points = 0;  // all points
   std::string why;

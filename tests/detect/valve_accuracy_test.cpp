@@ -95,18 +95,19 @@ TEST(ValveAccuracy, HeldOutPlantWalls) {
     RecordProperty(noise + "_median_axis_millideg", int(1e3 * ValveScore::median(s.axis_error_deg)));
     RecordProperty(noise + "_median_radius_um", int(1e6 * ValveScore::median(s.radius_error_m)));
     EXPECT_EQ(s.valves, 140u) << noise;
-    // Measured: Kinect 134 found, 136 detections, 2 false (elbows whose
-    // stubs add coverage), no duplicate, 1 radius more than 10 % off;
-    // harsh 135 found (133 with min_see_through 0.1), 137 detections, 2
-    // false, none. Before the search
-    // for a larger ring: 131 and 132 found, 4 and 2 duplicates (circles
-    // through part of a wheel). Most misses are 4.6-5.3 cm rings at 1.3-1.8
-    // m whose 1.5 cm hub fills the hole (no see-through on the first guess).
+    // Measured: Kinect 137 found, 139 detections, 2 false (elbows whose
+    // stubs add coverage), no duplicate, 2 radii more than 10 % off;
+    // harsh 138 found, 140 detections, 2 false, none, 2. Without the hub
+    // route of the hole test (max_hub_hole_ratio) 134 and 135 found, 1 and
+    // 0 radii off: the small wheels it adds come out 11-14 % small. Before
+    // the search for a larger ring: 131 and 132 found, 4 and 2 duplicates
+    // (circles through part of a wheel). Most misses left are 4.6-5.3 cm
+    // rings at 1.3-1.8 m whose 1.5 cm hub hides the wall behind the hole.
     RecordProperty(noise + "_radius_off", int(s.radius_off));
-    EXPECT_GE(s.found, harsh ? 134u : 133u) << noise << misses(s);
+    EXPECT_GE(s.found, harsh ? 137u : 136u) << noise << misses(s);
     EXPECT_LE(s.false_detections, 3u) << noise << misses(s);
     EXPECT_LE(s.duplicates, 1u) << noise << misses(s);
-    EXPECT_LE(s.radius_off, 2u) << noise << misses(s);
+    EXPECT_LE(s.radius_off, 3u) << noise << misses(s);
     // Measured medians: centre 2.1 / 3.0 mm, axis 0.36 / 0.56 deg, R 0.9 mm.
     EXPECT_LE(ValveScore::median(s.centre_error_m), harsh ? 0.0035 : 0.0025) << noise;
     EXPECT_LE(ValveScore::median(s.axis_error_deg), harsh ? 0.7 : 0.5) << noise;

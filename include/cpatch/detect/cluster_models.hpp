@@ -88,6 +88,15 @@ struct ClusterModelOptions {
   double min_see_through = 0.06;        ///< ... and shows this fraction of pixels behind the ring (the wall through the spokes; a 7 cm ring at 3 m whose hub fills half its hole shows 0.09)
   double see_through_sigmas = 1.5;      ///< "behind" is more than a + this many depth sigmas behind the ring's plane
   double early_see_through_fraction = 0.5;  ///< a first guess must show this fraction of min_see_through to be fitted, [0, 1]
+  /// A small wheel's hub fills its hole's test region (R - a - margin: 1.5
+  /// cm for a 4.8 cm ring with a 2.3 cm tube, the hub's own radius), so
+  /// its hole ratio reaches 1.1-1.7. A whole ring (hub_min_coverage) whose
+  /// hole shows the wall around the hub (hub_see_through) may have a hole
+  /// up to this full. A pipe U-bend with a 3.5 cm tube passes the other
+  /// two at 1.45 with a coverage of 0.77. At or below max_hole_ratio: off.
+  double max_hub_hole_ratio = 2.0;
+  double hub_see_through = 0.1;         ///< ... the see-through that route needs, [0, 1]
+  double hub_min_coverage = 0.9;        ///< ... and the coverage, [0, 1]
   double min_coverage = 0.65;           ///< of the sectors not hidden; a half-torus elbow with its stubs covers about 0.56
   double min_partial_coverage = 0.25;   ///< arcs with this coverage are completed from nearby clusters (occluded rings)
   std::size_t min_ring_points = 40;
@@ -133,6 +142,12 @@ struct ClusterModelOptions {
       return fail("min_see_through = " + std::to_string(min_see_through) + ", expected in [0, 1]");
     if (!(early_see_through_fraction >= 0 && early_see_through_fraction <= 1))
       return fail("early_see_through_fraction = " + std::to_string(early_see_through_fraction) + ", expected in [0, 1]");
+    if (!(max_hub_hole_ratio >= 0))
+      return fail("max_hub_hole_ratio = " + std::to_string(max_hub_hole_ratio) + ", expected >= 0");
+    if (!(hub_see_through >= 0 && hub_see_through <= 1))
+      return fail("hub_see_through = " + std::to_string(hub_see_through) + ", expected in [0, 1]");
+    if (!(hub_min_coverage >= 0 && hub_min_coverage <= 1))
+      return fail("hub_min_coverage = " + std::to_string(hub_min_coverage) + ", expected in [0, 1]");
     if (!(see_through_sigmas >= 0)) return fail("see_through_sigmas = " + std::to_string(see_through_sigmas) + ", expected >= 0");
     if (!(min_coverage >= 0 && min_coverage <= 1))
       return fail("min_coverage = " + std::to_string(min_coverage) + ", expected in [0, 1]");

@@ -61,10 +61,15 @@ inline void cluster_boxes(const OrganizedView& view, const GridClusters& cluster
 
 /// The size ranges and ring tests; `coverage` is min_coverage or
 /// min_partial_coverage. The hole test needs the see-through measurement,
-/// which only the final test has (`final_test`).
+/// which only the final test has (`final_test`): the hole is emptier than
+/// the ring band, or it is a whole ring whose hub fills the hole's test
+/// region while the wall shows around it (see max_hub_hole_ratio).
 inline bool ring_passes(const ClusterModelOptions& o, const RingFit& ring, const RingStatistics& s, double coverage,
                         bool final_test = false) {
-  const bool hole = s.hole_ratio <= o.max_hole_ratio && (!final_test || s.see_through >= o.min_see_through);
+  const bool empty_hole = s.hole_ratio <= o.max_hole_ratio;
+  const bool hub_in_hole = s.hole_ratio <= o.max_hub_hole_ratio && s.see_through >= o.hub_see_through &&
+                           s.coverage >= o.hub_min_coverage;
+  const bool hole = (empty_hole || hub_in_hole) && s.see_through >= o.min_see_through;
   return ring.circle.radius >= o.min_radius && ring.circle.radius <= o.max_radius &&
          ring.tube_radius >= o.min_tube_radius && ring.tube_radius <= o.max_tube_radius &&
          s.ring_points >= o.min_ring_points && s.density >= o.min_ring_density &&
