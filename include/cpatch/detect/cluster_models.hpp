@@ -88,12 +88,13 @@ struct ClusterModelOptions {
   double min_see_through = 0.06;        ///< ... and shows this fraction of pixels behind the ring (the wall through the spokes; a 7 cm ring at 3 m whose hub fills half its hole shows 0.09)
   double see_through_sigmas = 1.5;      ///< "behind" is more than a + this many depth sigmas behind the ring's plane
   double early_see_through_fraction = 0.5;  ///< a first guess must show this fraction of min_see_through to be fitted, [0, 1]
-  /// A small wheel's hub fills its hole's test region (R - a - margin: 1.5
-  /// cm for a 4.8 cm ring with a 2.3 cm tube, the hub's own radius), so
-  /// its hole ratio reaches 1.1-1.7. A whole ring (hub_min_coverage) whose
-  /// hole shows the wall around the hub (hub_see_through) may have a hole
-  /// up to this full. A pipe U-bend with a 3.5 cm tube passes the other
-  /// two at 1.45 with a coverage of 0.77. At or below max_hole_ratio: off.
+  /// The hub route of the hole test. A small wheel's hub fills its hole's
+  /// test region (R - a - margin is 1.5 cm for a 4.8 cm ring with a 2.3 cm
+  /// tube, the hub's own radius), and its hole ratio reaches 1.1-1.7. A
+  /// whole ring (hub_min_coverage) whose hole still shows the wall around
+  /// the hub (hub_see_through) may have a hole ratio up to this, >= 0 (at
+  /// or below max_hole_ratio: off). A pipe U-bend that shows the wall with
+  /// a ratio of 1.45 is kept out by its coverage, 0.77.
   double max_hub_hole_ratio = 2.0;
   double hub_see_through = 0.1;         ///< ... the see-through that route needs, [0, 1]
   double hub_min_coverage = 0.9;        ///< ... and the coverage, [0, 1]

@@ -18,7 +18,9 @@
 ///   whose projected inliers lie "on the circle ring"; a valve's hole holds
 ///   only spokes and a hub, while a sphere, a gauge or a box face seen
 ///   through a circle fills it. A hole narrower than a fifth of the radius
-///   cannot be looked into and counts as full (infinite ratio);
+///   cannot be looked into and counts as full (infinite ratio). A small
+///   wheel's hub can fill it too (Method I lets such a whole ring pass
+///   when the wall shows around the hub: max_hub_hole_ratio);
 /// - coverage: the fraction of 36 angular sectors whose ring-point count is
 ///   at least a quarter of the mean, which separates whole rings (even
 ///   partly occluded) from pipe elbows and arcs.
