@@ -95,16 +95,17 @@ TEST(ValveAccuracy, HeldOutPlantWalls) {
     RecordProperty(noise + "_median_axis_millideg", int(1e3 * ValveScore::median(s.axis_error_deg)));
     RecordProperty(noise + "_median_radius_um", int(1e6 * ValveScore::median(s.radius_error_m)));
     EXPECT_EQ(s.valves, 140u) << noise;
-    // Measured: Kinect 137 found, 139 detections, 2 false (elbows whose
+    // Measured: Kinect 138 found, 140 detections, 2 false (elbows whose
     // stubs add coverage), no duplicate, 2 radii more than 10 % off;
     // harsh 138 found, 140 detections, 2 false, none, 2. Without the hub
-    // route of the hole test (max_hub_hole_ratio) 134 and 135 found, 1 and
-    // 0 radii off: the small wheels it adds come out 11-14 % small. Before
+    // route of the hole test (max_hub_hole_ratio) and with
+    // early_see_through_fraction 0.5, 134 and 135 found, 1 and 0 radii
+    // off: the small wheels they add come out 11-14 % small. Before
     // the search for a larger ring: 131 and 132 found, 4 and 2 duplicates
     // (circles through part of a wheel). Most misses left are 4.6-5.3 cm
     // rings at 1.3-1.8 m whose 1.5 cm hub hides the wall behind the hole.
     RecordProperty(noise + "_radius_off", int(s.radius_off));
-    EXPECT_GE(s.found, harsh ? 137u : 136u) << noise << misses(s);
+    EXPECT_GE(s.found, 137u) << noise << misses(s);
     EXPECT_LE(s.false_detections, 3u) << noise << misses(s);
     EXPECT_LE(s.duplicates, 1u) << noise << misses(s);
     EXPECT_LE(s.radius_off, 3u) << noise << misses(s);

@@ -87,7 +87,11 @@ struct ClusterModelOptions {
   double max_hole_ratio = 1.0;          ///< a ring's hole is emptier than its ring band (ring_validation.hpp) ...
   double min_see_through = 0.06;        ///< ... and shows this fraction of pixels behind the ring (the wall through the spokes; a 7 cm ring at 3 m whose hub fills half its hole shows 0.09)
   double see_through_sigmas = 1.5;      ///< "behind" is more than a + this many depth sigmas behind the ring's plane
-  double early_see_through_fraction = 0.5;  ///< a first guess must show this fraction of min_see_through to be fitted, [0, 1]
+  /// A first guess must show this fraction of min_see_through to be
+  /// fitted, [0, 1]. The first guesses of small wheels whose hub fills the
+  /// hole show 0.02-0.03 (0.5 lost one on walls 11-80), and the density
+  /// test after it stops the extra guesses: no slower at 0.3.
+  double early_see_through_fraction = 0.3;
   /// The hub route of the hole test. A small wheel's hub fills its hole's
   /// test region (R - a - margin is 1.5 cm for a 4.8 cm ring with a 2.3 cm
   /// tube, the hub's own radius), and its hole ratio reaches 1.1-1.7. A
