@@ -100,10 +100,11 @@ TEST(ValveAccuracy, HeldOutPlantWalls) {
     // harsh 138 found, 140 detections, 2 false, none, 2. Without the hub
     // route of the hole test (max_hub_hole_ratio) and with
     // early_see_through_fraction 0.5, 134 and 135 found, 1 and 0 radii
-    // off: the small wheels they add come out 11-14 % small. Before
+    // off: of the small wheels they add, two come out 10-15 % small. Before
     // the search for a larger ring: 131 and 132 found, 4 and 2 duplicates
-    // (circles through part of a wheel). Most misses left are 4.6-5.3 cm
-    // rings at 1.3-1.8 m whose 1.5 cm hub hides the wall behind the hole.
+    // (circles through part of a wheel). Three of the four misses left are
+    // 4.6-5.1 cm rings at 1.5-1.7 m whose 1.5 cm hub hides most of the wall
+    // behind the hole (walls 17 and 57: see-through 0.049 and 0.017).
     RecordProperty(noise + "_radius_off", int(s.radius_off));
     EXPECT_GE(s.found, 137u) << noise << misses(s);
     EXPECT_LE(s.false_detections, 3u) << noise << misses(s);
