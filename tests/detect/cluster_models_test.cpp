@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 #include <variant>
 
 #include "cloud/synthetic_scene.hpp"
@@ -147,7 +148,7 @@ TEST(ClusterModels, SpheresAndBoxesAreNotValves) {
 TEST(ClusterModels, SmallWheelWhoseHubFillsTheHole) {
   ClusterModelOptions off;
   off.max_hub_hole_ratio = off.max_hole_ratio;
-  int with = 0, without = 0, frames = 0;
+  testing::ValveScore with, without;
   for (double dish : {-0.01, 0.0}) {
     for (double distance : {1.2, 1.5, 1.8}) {
       sim::ValveSceneOptions so;
@@ -160,23 +161,17 @@ TEST(ClusterModels, SmallWheelWhoseHubFillsTheHole) {
         const testing::ValveFrame f =
             testing::render_valve_frame(scene.scene, scene.scene.T_world_sensor_default, seed, false, "small wheel");
         ASSERT_EQ(f.valves.size(), 1u);
-        auto found = [&](const ClusterModelOptions& o) {
+        for (auto [o, score] : {std::pair{ClusterModelOptions{}, &with}, std::pair{off, &without}}) {
           const ClusterModelsResult r = detect_cluster_models(OrganizedView::of(f.cloud), o);
           EXPECT_TRUE(r.ok()) << r.message;
-          for (const ValveDetection& v : r.valves) {
-            if ((v.ring.centre - f.valves[0].centre_sensor).norm() < 0.5 * f.valves[0].ring_radius_m) return 1;
-          }
-          return 0;
-        };
-        ++frames;
-        with += found(ClusterModelOptions{});
-        without += found(off);
+          testing::score_valves(f, r, score);
+        }
       }
     }
   }
   // Measured: 11 of the 12 frames with the hub route, 9 without it.
-  EXPECT_GE(with, 10) << frames;
-  EXPECT_GT(with, without);
+  EXPECT_GE(with.found, 10u) << with.found << " with, " << without.found << " without";
+  EXPECT_GT(with.found, without.found);
 }
 
 TEST(ClusterModels, SubsetSearchesMatchFullSearches) {
