@@ -174,6 +174,29 @@ TEST(ClusterModels, SmallWheelWhoseHubFillsTheHole) {
   EXPECT_GT(with.found, without.found);
 }
 
+TEST(ClusterModels, RingsSplitByABarAreCompleted) {
+  // Plant walls where a bar or pipe in front cuts a large ring into arcs
+  // that are clusters of their own, each too sparse for min_ring_density:
+  // the split-arc route completes them from the other clusters.
+  ClusterModelOptions off;
+  off.complete_split_arcs = false;
+  testing::ValveScore with, without;
+  for (auto [wall, harsh] : {std::pair{6, false}, std::pair{120, false}, std::pair{203, false}, std::pair{48, true},
+                             std::pair{172, true}, std::pair{185, true}, std::pair{213, true}}) {
+    const testing::ValveFrame f = testing::plant_wall_frame(std::uint64_t(wall), harsh);
+    for (auto [o, score] : {std::pair{ClusterModelOptions{}, &with}, std::pair{off, &without}}) {
+      const ClusterModelsResult r = detect_cluster_models(OrganizedView::of(f.cloud), o);
+      EXPECT_TRUE(r.ok()) << r.message;
+      testing::score_valves(f, r, score);
+    }
+  }
+  // Measured: every valve of these walls with the route, 7 fewer without,
+  // and no false detection either way.
+  EXPECT_EQ(with.found, with.valves) << with.found << " of " << with.valves;
+  EXPECT_GE(with.found, without.found + 5) << without.found << " without";
+  EXPECT_EQ(with.false_detections, 0u);
+}
+
 TEST(ClusterModels, SubsetSearchesMatchFullSearches) {
   // A large close valve: its cluster far exceeds max_search_points, and the
   // subset search must find the same ring as the search on all points.
@@ -211,8 +234,9 @@ TEST(ClusterModels, NewOptionsAreValidated) {
   expect_refused("larger_ring_evidence", [](ClusterModelOptions& o) { o.larger_ring_evidence = -0.1; });
   expect_refused("larger_ring_evidence", [](ClusterModelOptions& o) { o.larger_ring_evidence = std::nan(""); });
   expect_refused("max_hub_hole_ratio", [](ClusterModelOptions& o) { o.max_hub_hole_ratio = std::nan(""); });
-  expect_refused("hub_see_through", [](ClusterModelOptions& o) { o.hub_see_through = 1.5; });
-  expect_refused("hub_min_coverage", [](ClusterModelOptions& o) { o.hub_min_coverage = -0.1; });
+  expect_refused("whole_ring_coverage", [](ClusterModelOptions& o) { o.whole_ring_coverage = 1.5; });
+  expect_refused("whole_ring_coverage", [](ClusterModelOptions& o) { o.whole_ring_coverage = -0.1; });
+  expect_refused("whole_ring_coverage", [](ClusterModelOptions& o) { o.whole_ring_coverage = std::nan(""); });
   ClusterModelOptions o;
   o.max_search_points = 0;  // all points
   std::string why;

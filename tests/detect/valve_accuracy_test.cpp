@@ -64,10 +64,11 @@ TEST(ValveAccuracy, ExperimentSetFiftyFrames) {
 TEST(ValveAccuracy, PlantWallsWithDistractors) {
   const ValveScore s = detect_and_score(1, 10, [](int seed) { return testing::plant_wall_frame(std::uint64_t(seed)); });
   EXPECT_EQ(s.valves, 20u);
-  // Measured: 19 of 20 found (the miss: a ring cut by a bar, plant wall
-  // 6); 19 detections, none false (was 2 of 23: arcs on a pipe run, now
-  // rejected by the see-through test on the first guess), no duplicate.
-  EXPECT_GE(s.found, 18u) << misses(s);
+  // Measured: 20 of 20 found (plant wall 6's ring, cut by a bar, since the
+  // split-arc route: complete_split_arcs); 20 detections, none false (was
+  // 2 of 23: arcs on a pipe run, now rejected by the see-through test on
+  // the first guess), no duplicate.
+  EXPECT_GE(s.found, 19u) << misses(s);
   EXPECT_LE(s.false_detections, 1u) << misses(s);
   EXPECT_LE(s.duplicates, 1u) << misses(s);
   // Measured medians: centre 2.1 mm, axis 0.60 deg, R 1.0 mm.
@@ -97,12 +98,13 @@ TEST(ValveAccuracy, HeldOutPlantWalls) {
     EXPECT_EQ(s.valves, 140u) << noise;
     // Measured: Kinect 138 found, 140 detections, 2 false (elbows whose
     // stubs add coverage), no duplicate, 2 radii more than 10 % off;
-    // harsh 138 found, 140 detections, 2 false, none, 2. Without the hub
+    // harsh 139 found, 141 detections, 2 false, none, 2 (138 found without
+    // the split-arc route, complete_split_arcs: wall 48). Without the hub
     // route of the hole test (max_hub_hole_ratio) and with
     // early_see_through_fraction 0.5, 134 and 135 found, 1 and 0 radii
     // off: of the small wheels they add, two come out 10-15 % small. Before
     // the search for a larger ring: 131 and 132 found, 4 and 2 duplicates
-    // (circles through part of a wheel). Three of the four misses left are
+    // (circles through part of a wheel). The three misses left are
     // 4.6-5.1 cm rings at 1.5-1.7 m whose 1.5 cm hub hides most of the wall
     // behind the hole (walls 17 and 57: see-through 0.049 and 0.017).
     RecordProperty(noise + "_radius_off", int(s.radius_off));

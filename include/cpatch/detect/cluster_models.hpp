@@ -95,13 +95,21 @@ struct ClusterModelOptions {
   /// The hub route of the hole test. A small wheel's hub fills its hole's
   /// test region (R - a - margin is 1.5 cm for a 4.8 cm ring with a 2.3 cm
   /// tube, the hub's own radius), and its hole ratio reaches 1.1-1.7. A
-  /// whole ring (hub_min_coverage) whose hole still shows the wall around
-  /// the hub (hub_see_through) may have a hole ratio up to this, >= 0 (at
-  /// or below max_hole_ratio: off). A pipe U-bend that shows the wall with
-  /// a ratio of 1.45 is kept out by its coverage, 0.77.
+  /// whole ring (whole_ring_coverage) whose hole still shows the wall
+  /// around the hub (min_see_through) may have a hole ratio up to this,
+  /// >= 0 (at or below max_hole_ratio: off). A pipe U-bend that shows the
+  /// wall with a ratio of 1.45 is kept out by its coverage, 0.77.
   double max_hub_hole_ratio = 2.0;
-  double hub_see_through = 0.1;         ///< ... the see-through that route needs, [0, 1]
-  double hub_min_coverage = 0.9;        ///< ... and the coverage, [0, 1]
+  /// Split arcs. A bar or pipe across a ring cuts it into clusters of their
+  /// own, and an arc's density (over a whole ring's pixels) falls with its
+  /// coverage: arcs of 0.33 and 0.44 coverage had 0.32 and 0.39. With this
+  /// on, an arc below min_ring_density goes on to completion (from every
+  /// cluster) when its density reaches min_ring_density x coverage /
+  /// min_coverage, and the completed ring must then be whole.
+  bool complete_split_arcs = true;
+  /// The coverage at which a ring counts as whole, for the two routes that
+  /// relax a test (the hub route, split arcs), [0, 1].
+  double whole_ring_coverage = 0.9;
   double min_coverage = 0.65;           ///< of the sectors not hidden; a half-torus elbow with its stubs covers about 0.56
   double min_partial_coverage = 0.25;   ///< arcs with this coverage are completed from nearby clusters (occluded rings)
   std::size_t min_ring_points = 40;
@@ -149,10 +157,8 @@ struct ClusterModelOptions {
       return fail("early_see_through_fraction = " + std::to_string(early_see_through_fraction) + ", expected in [0, 1]");
     if (!(max_hub_hole_ratio >= 0))
       return fail("max_hub_hole_ratio = " + std::to_string(max_hub_hole_ratio) + ", expected >= 0");
-    if (!(hub_see_through >= 0 && hub_see_through <= 1))
-      return fail("hub_see_through = " + std::to_string(hub_see_through) + ", expected in [0, 1]");
-    if (!(hub_min_coverage >= 0 && hub_min_coverage <= 1))
-      return fail("hub_min_coverage = " + std::to_string(hub_min_coverage) + ", expected in [0, 1]");
+    if (!(whole_ring_coverage >= 0 && whole_ring_coverage <= 1))
+      return fail("whole_ring_coverage = " + std::to_string(whole_ring_coverage) + ", expected in [0, 1]");
     if (!(see_through_sigmas >= 0)) return fail("see_through_sigmas = " + std::to_string(see_through_sigmas) + ", expected >= 0");
     if (!(min_coverage >= 0 && min_coverage <= 1))
       return fail("min_coverage = " + std::to_string(min_coverage) + ", expected in [0, 1]");

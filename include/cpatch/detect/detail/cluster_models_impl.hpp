@@ -59,21 +59,27 @@ inline void cluster_boxes(const OrganizedView& view, const GridClusters& cluster
   }
 }
 
-/// The size ranges and ring tests; `coverage` is min_coverage or
-/// min_partial_coverage. The hole test needs the see-through measurement,
+/// The size ranges and ring tests; `coverage` is min_coverage,
+/// min_partial_coverage or whole_ring_coverage, `density` min_ring_density
+/// or split_arc_density. The hole test needs the see-through measurement,
 /// which only the final test has (`final_test`): the hole is emptier than
 /// the ring band, or it is a whole ring whose hub fills the hole's test
 /// region while the wall shows around it (see max_hub_hole_ratio).
 inline bool ring_passes(const ClusterModelOptions& o, const RingFit& ring, const RingStatistics& s, double coverage,
-                        bool final_test = false) {
+                        double density, bool final_test = false) {
   const bool empty_hole = s.hole_ratio <= o.max_hole_ratio;
-  const bool hub_in_hole = s.hole_ratio <= o.max_hub_hole_ratio && s.see_through >= o.hub_see_through &&
-                           s.coverage >= o.hub_min_coverage;
+  const bool hub_in_hole = s.hole_ratio <= o.max_hub_hole_ratio && s.coverage >= o.whole_ring_coverage;
   const bool hole = (empty_hole || hub_in_hole) && s.see_through >= o.min_see_through;
   return ring.circle.radius >= o.min_radius && ring.circle.radius <= o.max_radius &&
          ring.tube_radius >= o.min_tube_radius && ring.tube_radius <= o.max_tube_radius &&
-         s.ring_points >= o.min_ring_points && s.density >= o.min_ring_density &&
+         s.ring_points >= o.min_ring_points && s.density >= density &&
          s.inlier_fraction >= o.min_inlier_fraction && s.coverage >= coverage && (!final_test || hole);
+}
+
+/// The density an arc of this coverage needs to go on as a split arc (see
+/// complete_split_arcs): min_ring_density scaled down by coverage / min_coverage.
+inline double split_arc_density(const ClusterModelOptions& o, double coverage) {
+  return o.min_coverage > 0 ? o.min_ring_density * std::min(1.0, coverage / o.min_coverage) : o.min_ring_density;
 }
 
 /// Unclaimed points of every cluster near `ring` that lie in its slab, into
@@ -224,10 +230,11 @@ inline int occluded_sectors(const OrganizedView& view, const PinholeIntrinsics& 
   return hidden;
 }
 
-/// Refits `ring` on the ring points of ws->expanded and tests it; on success
-/// appends the valve and claims its slab.
+/// Refits `ring` on the ring points of ws->expanded and tests it, with
+/// `coverage` the coverage it needs; on success appends the valve and
+/// claims its slab.
 inline bool complete_ring(const ClusterModelOptions& o, std::uint32_t cluster, double z, std::uint64_t seed,
-                          RingFit ring, ClusterModelsWorkspace* ws, std::vector<ValveDetection>* valves) {
+                          RingFit ring, double coverage, ClusterModelsWorkspace* ws, std::vector<ValveDetection>* valves) {
   if (!polish_ring(ws->expanded, o, z, seed, o.max_fit_points, 2, ws, &ring)) return false;
   RingStatistics stats = ring_statistics(ws->expanded, ring, ring_tolerances(o, z, ring.tube_radius, ws->focal_px), ws->flags.data());
   stats.plane_contact = plane_contact(*ws);
@@ -236,7 +243,8 @@ inline bool complete_ring(const ClusterModelOptions& o, std::uint32_t cluster, d
   stats.occluded_sectors = occluded_sectors(*ws->view, ws->intrinsics, ring, stats,
                                             0.02 + o.noise_sigmas * o.refinement.axial_sigma_per_m2 * z * z, ws->removed);
   if (stats.occluded_sectors < 36) stats.coverage = covered_sectors(stats) / double(36 - stats.occluded_sectors);
-  const bool passed = ring_passes(o, ring, stats, o.min_coverage, true) && stats.plane_contact <= o.max_plane_contact;
+  const bool passed =
+      ring_passes(o, ring, stats, coverage, o.min_ring_density, true) && stats.plane_contact <= o.max_plane_contact;
   if (ws->candidates) ws->candidates->push_back({cluster, true, passed, ring, stats});
   if (!passed) return false;
   ValveDetection v;
@@ -325,11 +333,22 @@ bool grow_ring(const OrganizedView& view, const GridClusters& clusters, const Cl
   }
   const RingTolerances tol = ring_tolerances(o, z, ring.tube_radius, ws->focal_px);
   const RingStatistics stats = scale_counts(ring_statistics(pts, ring, tol), scale);
-  const bool promising = ring_passes(o, ring, stats, o.min_partial_coverage) && wanted(ring, stats);
+  const bool dense = ring_passes(o, ring, stats, o.min_partial_coverage, o.min_ring_density);
+  const bool split = !dense && o.complete_split_arcs &&
+                     ring_passes(o, ring, stats, o.min_partial_coverage, split_arc_density(o, stats.coverage));
+  const bool promising = (dense || split) && wanted(ring, stats);
   if (ws->candidates) ws->candidates->push_back({cluster, false, promising, ring, stats});
   if (!promising) return false;
   gather_slab(view, clusters, ring, tol, ws);
-  return complete_ring(o, cluster, z, seed + 2, ring, ws, valves);
+  if (split) {
+    // A split arc's completion must gather the rest of its ring. Most
+    // split arcs are pipe bends and lone arcs with nothing to complete
+    // them, and the slab under the arc's own ring tells so before any fit.
+    const RingStatistics slab = ring_statistics(ws->expanded, ring, tol);
+    if (!(slab.coverage >= o.min_coverage && slab.density >= o.min_ring_density)) return false;
+  }
+  return complete_ring(o, cluster, z, seed + 2, ring, split ? std::max(o.min_coverage, o.whole_ring_coverage) : o.min_coverage,
+                       ws, valves);
 }
 
 /// Of the valid pixels whose ray crosses the ring's plane in the band just
