@@ -341,9 +341,11 @@ bool grow_ring(const OrganizedView& view, const GridClusters& clusters, const Cl
   if (!promising) return false;
   gather_slab(view, clusters, ring, tol, ws);
   if (split) {
-    // A split arc's completion must gather the rest of its ring. Most
-    // split arcs are pipe bends and lone arcs with nothing to complete
-    // them, and the slab under the arc's own ring tells so before any fit.
+    // A split arc's completion must gather the rest of its ring, and the
+    // slab under the arc's own ring tells before any fit whether it can:
+    // of 176 split arcs on the experiment and walls 1-80 (both noises),
+    // this stopped 168, and 2 of the other 8 became valves. Without it the
+    // clustering and circle fits took 11.0 ms a plant-wall frame, not 9.4.
     const RingStatistics slab = ring_statistics(ws->expanded, ring, tol);
     if (!(slab.coverage >= o.min_coverage && slab.density >= o.min_ring_density)) return false;
   }
