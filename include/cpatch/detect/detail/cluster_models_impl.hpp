@@ -345,7 +345,8 @@ bool grow_ring(const OrganizedView& view, const GridClusters& clusters, const Cl
     // slab under the arc's own ring tells before any fit whether it can:
     // of 176 split arcs on the experiment and walls 1-80 (both noises),
     // this stopped 168, and 2 of the other 8 became valves. Without it the
-    // clustering and circle fits took 11.0 ms a plant-wall frame, not 9.4.
+    // clustering and circle fits were a fifth slower on plant walls (11.0
+    // against 9.4 ms a frame).
     const RingStatistics slab = ring_statistics(ws->expanded, ring, tol);
     if (!(slab.coverage >= o.min_coverage && slab.density >= o.min_ring_density)) return false;
   }
