@@ -97,7 +97,7 @@ TEST(ValveAccuracy, HeldOutPlantWalls) {
     RecordProperty(noise + "_median_radius_um", int(1e6 * ValveScore::median(s.radius_error_m)));
     EXPECT_EQ(s.valves, 140u) << noise;
     // Measured: Kinect 138 found, 140 detections, 2 false (elbows whose
-    // stubs add coverage), no duplicate, 2 radii more than 10 % off;
+    // stubs add coverage), no duplicate, 1 radius more than 10 % off;
     // harsh 139 found, 141 detections, 2 false, none, 2 (138 found without
     // the split-arc route, complete_split_arcs: wall 48). Without the hub
     // route of the hole test (max_hub_hole_ratio) and with

@@ -272,7 +272,7 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
     // stop now, not after raising the damping tenfold per rejected trial
     // up to 1e8 (up to 17 trials from 1e-9). On plant walls this cut the
     // torus fits' mean iterations from 13.6 to 12.5 (free tube) and from
-    // 10.9 to 9.2 (fixed tube), and changed no detection score.
+    // 10.9 to 9.2 (fixed tube), and changed no found or false count.
     const double predicted = -(jtr.dot(delta) + 0.5 * delta.dot(jtj * delta));
     if (predicted <= o.relative_tolerance * cost) {
       rep.converged = true;

@@ -333,10 +333,12 @@ bool grow_ring(const OrganizedView& view, const GridClusters& clusters, const Cl
   }
   const RingTolerances tol = ring_tolerances(o, z, ring.tube_radius, ws->focal_px);
   const RingStatistics stats = scale_counts(ring_statistics(pts, ring, tol), scale);
-  const bool dense = ring_passes(o, ring, stats, o.min_partial_coverage, o.min_ring_density);
-  const bool split = !dense && o.complete_split_arcs &&
-                     ring_passes(o, ring, stats, o.min_partial_coverage, split_arc_density(o, stats.coverage));
-  const bool promising = (dense || split) && wanted(ring, stats);
+  // split_arc_density <= min_ring_density: one test covers both kinds of
+  // arc, and a passing arc below min_ring_density is a split arc.
+  const double density = o.complete_split_arcs ? split_arc_density(o, stats.coverage) : o.min_ring_density;
+  const bool passes = ring_passes(o, ring, stats, o.min_partial_coverage, density);
+  const bool split = passes && stats.density < o.min_ring_density;
+  const bool promising = passes && wanted(ring, stats);
   if (ws->candidates) ws->candidates->push_back({cluster, false, promising, ring, stats});
   if (!promising) return false;
   gather_slab(view, clusters, ring, tol, ws);
