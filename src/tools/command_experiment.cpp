@@ -101,8 +101,10 @@ void write_csv(const std::string& path, const std::vector<FrameOutcome>& frames)
 }
 
 /// Table 1: successes per viewpoint per method and criterion, plus medians.
-ordered_json summarise(const std::vector<FrameOutcome>& frames, const std::vector<double>& views, int valves) {
+ordered_json summarise(const std::vector<FrameOutcome>& frames, const std::vector<double>& views, int valves,
+                       sim::ExperimentScenes scenes) {
   ordered_json j;
+  j["scenes"] = sim::experiment_scenes_name(scenes);
   j["valves"] = valves;
   j["view_angles_deg"] = views;
   for (int k = 0; k < 2; ++k) {
@@ -140,7 +142,8 @@ ordered_json summarise(const std::vector<FrameOutcome>& frames, const std::vecto
 
 void print_table(const ordered_json& s, const std::vector<double>& views) {
   const int valves = s["valves"].get<int>();
-  std::printf("valve turning success (simulated Table 1), %d valves per viewpoint\n", valves);
+  std::printf("valve turning success (simulated Table 1, %s scenes), %d valves per viewpoint\n",
+              s["scenes"].get<std::string>().c_str(), valves);
   std::printf("  %-18s", "viewpoint");
   for (const double a : views) std::printf(" %7.0f", a);
   std::printf("   total\n");
@@ -163,10 +166,16 @@ void print_table(const ordered_json& s, const std::vector<double>& views) {
 }
 
 int run_experiment(int argc, char** argv) {
-  ArgParser args("experiment", "experiment valves [--out DIR] [--seed N] [--progress] [--hand-radius R] [--turn-deg PHI]");
+  ArgParser args("experiment",
+                 "experiment valves [--out DIR] [--seed N] [--scenes clean|plant-wall] [--progress] [--hand-radius R] "
+                 "[--turn-deg PHI]");
   args.positional("NAME", "the experiment: valves (the paper's Table 1)", true);
   args.option("out", "DIR", "output folder for experiment.csv and experiment.json (created)", "cpatch-experiment")
       .option("seed", "N", "seed of the experiment set", "2016")
+      .option("scenes", "KIND",
+              "clean (the paper's: each valve alone on a wall, Kinect noise) or plant-wall (each valve on a plant "
+              "wall: pipes, a bar in front, knobs, distractors, tilted axis, harsh noise)",
+              "clean")
       .option("progress", "", "report progress on stderr (default: only when stderr is a terminal)");
   declare_valve_task_options(args, /*with_robot=*/false);
   if (!args.parse(argc, argv)) return 0;
@@ -174,6 +183,12 @@ int run_experiment(int argc, char** argv) {
     throw UsageError("unknown experiment '" + *args.positional_value(0) + "' (expected valves)");
   sim::ExperimentSetOptions eo;
   eo.seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 1 << 30));
+  const std::string scenes = args.get("scenes");
+  if (scenes == "plant-wall") {
+    eo.scenes = sim::ExperimentScenes::kPlantWall;
+  } else if (scenes != "clean") {
+    throw UsageError("option --scenes expects clean or plant-wall, got '" + scenes + "'");
+  }
   ValveTaskOptions options = task_options_from_args(args);
   if (options.baseline) throw UsageError("option --baseline: the experiment runs both methods");
   namespace fs = std::filesystem;
@@ -194,6 +209,7 @@ int run_experiment(int argc, char** argv) {
     o.frame = std::move(f.frames.front());
     sim::RenderOptions ro;
     ro.seed = o.frame.render_seed;
+    ro.noise = o.frame.noise;
     const ValveScenario s = make_valve_scenario(o.frame.scene, o.frame.T_world_sensor, ro, 0);
     if (!s.ok()) throw std::runtime_error("experiment frame " + std::to_string(i) + ": " + s.render.message);
     o.ring_radius = s.truth.valves[0].ring_radius_m;
@@ -204,7 +220,7 @@ int run_experiment(int argc, char** argv) {
     frames.push_back(std::move(o));
   }
   if (progress) std::fprintf(stderr, "\n");
-  const ordered_json summary = summarise(frames, eo.view_angles_deg, eo.valve_count);
+  const ordered_json summary = summarise(frames, eo.view_angles_deg, eo.valve_count, eo.scenes);
   write_csv((dir / "experiment.csv").string(), frames);
   std::string why;
   if (!write_json_file((dir / "experiment.json").string(), summary, &why)) {

@@ -63,7 +63,8 @@ foreach(bad "valve" "valve|${out}/valve.pcd" "valve|${out}/valve.pcd|--out|x.jso
             "valve|${out}/valve.pcd|--out|x.json|--robot|r2d2" "valve|${out}/valve.pcd|--out|x.json|--base-pose|1,2,3"
             "valve|${out}/valve.pcd|--out|x.json|--bogus" "valve|${out}/valve.pcd|--out|x.json|--approach|sideways"
             "experiment|valves|--approach|face-on" "demo|--seed|-3" "demo|--hand-radius|-1" "demo|extra"
-            "experiment" "experiment|tables" "experiment|valves|--baseline" "grasp" "grasp|x.pcd")
+            "experiment" "experiment|tables" "experiment|valves|--baseline" "experiment|valves|--scenes|garden"
+            "grasp" "grasp|x.pcd")
   string(REGEX REPLACE "[^A-Za-z0-9]+" "_" bad_name "${bad}")
   string(REPLACE "${out}" "" bad_name "${bad_name}")
   cli_task_test(usage${bad_name} ${CMAKE_COMMAND} -DTOOL=${tool} "-DARGS=${bad}" -P "${error_check}")

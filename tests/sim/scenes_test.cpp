@@ -355,6 +355,57 @@ TEST(ExperimentSet, EveryFrameSeesItsValve) {
   }
 }
 
+TEST(ExperimentSet, PlantWallFramesKeepTheValvesAndTheirViewpoints) {
+  ExperimentSetOptions o;
+  o.scenes = ExperimentScenes::kPlantWall;
+  const ExperimentSetResult set = make_experiment_set(o);
+  const ExperimentSetResult clean = make_experiment_set({});
+  ASSERT_TRUE(set.ok()) << set.message;
+  ASSERT_EQ(set.frames.size(), 50u);
+  double max_tilt = 0;
+  Renderer renderer;
+  RenderResult img;
+  for (const ExperimentFrame& f : set.frames) {
+    const ExperimentFrame& c = clean.frames[std::size_t(f.index)];
+    EXPECT_EQ(f.valve, c.valve);
+    EXPECT_EQ(f.distance_m, c.distance_m);
+    EXPECT_EQ(f.elevation_deg, c.elevation_deg);
+    // The clean set's valve size, in a scene with more in it.
+    const ValveInstance& v = f.scene.valves.at(0);
+    EXPECT_NEAR(v.ring_radius_m, c.scene.valves.at(0).ring_radius_m, 1e-12);
+    EXPECT_NEAR(v.tube_radius_m, c.scene.valves.at(0).tube_radius_m, 1e-12);
+    EXPECT_GT(f.scene.objects.size(), c.scene.objects.size() + 2);
+    EXPECT_EQ(f.noise.random_dropout_probability, DepthNoiseOptions::harsh().random_dropout_probability);
+    // One plant wall per valve, seen from all its viewpoints.
+    const ExperimentFrame& first = set.frames[std::size_t(f.valve * 5)];
+    EXPECT_EQ(v.centre_world, first.scene.valves.at(0).centre_world);
+    EXPECT_EQ(f.scene.objects.size(), first.scene.objects.size());
+    const double tilt = deg(std::acos(std::min(1.0, v.axis_world.y())));
+    EXPECT_LE(tilt, 20.0 + 1e-9);
+    max_tilt = std::max(max_tilt, tilt);
+    // The viewpoints go around the valve's own (tilted) axis.
+    const Vec3d c_sensor = f.T_world_sensor.inverse() * v.centre_world;
+    EXPECT_NEAR(c_sensor.norm(), f.distance_m, 1e-9);
+    EXPECT_NEAR(c_sensor.normalized().z(), 1.0, 1e-9);
+    EXPECT_GT(f.T_world_sensor.translation.y(), 0.4) << "frame " << f.index << ": the sensor stays off the wall";
+    RenderOptions ro;
+    ro.seed = f.render_seed;
+    ro.noise = f.noise;
+    renderer.render(f.scene, f.T_world_sensor, kK, ro, &img);
+    ASSERT_TRUE(img.ok());
+    const SceneTruth t = ground_truth(f.scene, f.T_world_sensor, kK, &img);
+    const double expected = deg(std::acos(std::cos(f.view_angle_deg * kPi<double> / 180) *
+                                          std::cos(f.elevation_deg * kPi<double> / 180)));
+    EXPECT_NEAR(t.valves[0].view_angle_deg, expected, 1e-6) << "frame " << f.index;
+    EXPECT_GT(t.valves[0].ring_returned_points, 100u) << "frame " << f.index;
+  }
+  EXPECT_GT(max_tilt, 5.0);
+  const ExperimentSetResult single = make_experiment_frame(o, 37);
+  ASSERT_TRUE(single.ok());
+  EXPECT_EQ(single.frames[0].T_world_sensor.translation, set.frames[37].T_world_sensor.translation);
+  EXPECT_EQ(single.frames[0].scene.parts.size(), set.frames[37].scene.parts.size());
+}
+
 TEST(ExperimentSet, BadOptionsAndIndicesAreRejected) {
   ExperimentSetOptions o;
   EXPECT_NE(make_experiment_frame(o, 50).message.find("index = 50"), std::string::npos);
@@ -367,6 +418,14 @@ TEST(ExperimentSet, BadOptionsAndIndicesAreRejected) {
   o = {};
   o.max_ring_thickness_m = 0.07;
   EXPECT_NE(make_experiment_set(o).message.find("max_ring_thickness_m"), std::string::npos);
+  o = {};
+  o.plant_max_tilt_deg = 25;
+  EXPECT_NE(make_experiment_set(o).message.find("plant_max_tilt_deg"), std::string::npos);
+  o.plant_max_tilt_deg = NAN;
+  EXPECT_NE(make_experiment_set(o).message.find("plant_max_tilt_deg"), std::string::npos);
+  o = {};
+  o.scenes = static_cast<ExperimentScenes>(7);
+  EXPECT_NE(make_experiment_set(o).message.find("scenes"), std::string::npos);
 }
 
 }  // namespace

@@ -11,7 +11,14 @@
 /// is drawn from the i-th of 10 equal bins of [min, max]; the 50 distances
 /// likewise come one from each of 50 equal bins of [min, max], shuffled over
 /// the frames. Frame index = valve * views + view. Each frame also carries
-/// its own render seed, so rendering the set is deterministic too.
+/// its own render seed and noise model, so rendering the set is
+/// deterministic too.
+///
+/// Two kinds of scene (ExperimentScenes): the paper's, each valve alone on a
+/// clean wall (Kinect noise), and the hard case, each valve of the same size
+/// on a plant wall of its own (plant_wall.hpp: on a pipe or the wall, a bar
+/// or pipe in front of the ring, a knob, distractors, a tilted axis; harsh
+/// noise), the same plant wall from all its viewpoints.
 
 #include <algorithm>
 #include <cstdint>
@@ -19,6 +26,8 @@
 #include <vector>
 
 #include "cpatch/core/rigid_transform.hpp"
+#include "cpatch/sim/depth_noise.hpp"
+#include "cpatch/sim/plant_wall.hpp"
 #include "cpatch/sim/random.hpp"
 #include "cpatch/sim/scene.hpp"
 #include "cpatch/sim/valve_model.hpp"
@@ -26,8 +35,19 @@
 
 namespace cpatch::sim {
 
+/// What surrounds the set's valves (see the file comment).
+enum class ExperimentScenes {
+  kCleanWall,  ///< the paper's: the valve alone on a wall with a floor, Kinect noise
+  kPlantWall,  ///< each valve on a plant wall of its own, harsh noise
+};
+
+inline const char* experiment_scenes_name(ExperimentScenes s) {
+  return s == ExperimentScenes::kPlantWall ? "plant-wall" : "clean";
+}
+
 struct ExperimentSetOptions {
   std::uint64_t seed = 2016;
+  ExperimentScenes scenes = ExperimentScenes::kCleanWall;
   int valve_count = 10;                                     ///< [1, 100]
   std::vector<double> view_angles_deg{-60, -30, 0, 30, 60}; ///< each in (-85, 85)
   double min_distance_m = 0.5;                              ///< sensor to valve centre
@@ -38,6 +58,10 @@ struct ExperimentSetOptions {
   double max_ring_thickness_m = 0.05;
   double max_elevation_deg = 10.0;  ///< the sensor's height varies: elevation drawn in [-max, max]
   double max_tilt_deg = 0.0;        ///< valve axis tilt from the wall normal (the paper's valves: 0)
+  /// The plant walls' valve axis tilt, at most. The viewpoints go around
+  /// each valve's own axis, so a tilt moves the sensor, not the view of the
+  /// ring: at 20 degrees a 60 degree view from 3 m stays 0.5 m off the wall.
+  double plant_max_tilt_deg = 20.0;
 
   int frame_count() const { return valve_count * static_cast<int>(view_angles_deg.size()); }
 
@@ -66,6 +90,10 @@ struct ExperimentSetOptions {
       return detail::field_error(why, t, "max_elevation_deg", max_elevation_deg, "in [0, 45]");
     if (!(max_tilt_deg >= 0.0 && max_tilt_deg <= 30.0))
       return detail::field_error(why, t, "max_tilt_deg", max_tilt_deg, "in [0, 30]");
+    if (!(plant_max_tilt_deg >= 0.0 && plant_max_tilt_deg <= 20.0))
+      return detail::field_error(why, t, "plant_max_tilt_deg", plant_max_tilt_deg, "in [0, 20]");
+    if (scenes != ExperimentScenes::kCleanWall && scenes != ExperimentScenes::kPlantWall)
+      return detail::field_error(why, t, "scenes", static_cast<int>(scenes), "kCleanWall or kPlantWall");
     return true;
   }
 };
@@ -77,9 +105,10 @@ struct ExperimentFrame {
   double view_angle_deg = 0;  ///< around the valve, from its axis
   double elevation_deg = 0;   ///< sensor above (+) or below the valve's height
   double distance_m = 0;      ///< sensor origin to the valve centre
-  Scene scene;                ///< wall, floor and the valve (scene.valves[0])
+  Scene scene;                ///< wall, floor and the valve (scene.valves[0]); on a plant wall also its surroundings
   RigidTransformd T_world_sensor;
   std::uint64_t render_seed = 0;  ///< pass as RenderOptions::seed
+  DepthNoiseOptions noise = DepthNoiseOptions::kinect();  ///< pass as RenderOptions::noise (plant walls: harsh)
 };
 
 struct ExperimentSetResult {
@@ -116,6 +145,22 @@ inline ValveSceneOptions experiment_valve(const ExperimentSetOptions& o, int i) 
   s.wall_width_m = 10.0;  // wide enough that the oblique views see no wall edge
   s.wall_height_m = 3.0;
   return s;
+}
+
+/// Valve i on a plant wall of its own (the same from all its viewpoints):
+/// the size of experiment_valve(o, i), the rest of the valve and its
+/// surroundings drawn by make_plant_wall_scene. The wall is as wide as the
+/// clean one, so the oblique views see no wall edge.
+inline SceneResult experiment_plant_wall(const ExperimentSetOptions& o, int i) {
+  const ValveOptions size = experiment_valve(o, i).valve;
+  PlantWallOptions p;
+  p.seed = mix_seed(o.seed, 9000 + static_cast<std::uint64_t>(i));
+  p.valve_count = 1;
+  p.min_outer_radius_m = p.max_outer_radius_m = size.ring_radius_m + size.tube_radius_m;
+  p.min_ring_thickness_m = p.max_ring_thickness_m = 2.0 * size.tube_radius_m;
+  p.max_tilt_deg = o.plant_max_tilt_deg;
+  p.wall_width_m = 10.0;
+  return make_plant_wall_scene(p);
 }
 
 /// Distance of each frame: one per stratum of [min, max], shuffled.
@@ -157,18 +202,29 @@ inline ExperimentSetResult make_experiment_frame(const ExperimentSetOptions& o, 
   Rng rng(detail::mix_seed(o.seed, 5000 + static_cast<std::uint64_t>(index)));
   f.elevation_deg = rng.uniform(-o.max_elevation_deg, o.max_elevation_deg);
   f.render_seed = rng.next_u64();
-  ValveSceneOptions s = detail::experiment_valve(o, f.valve);
-  s.sensor_distance_m = f.distance_m;
-  s.sensor_yaw_deg = f.view_angle_deg;
-  s.sensor_pitch_deg = f.elevation_deg;
-  SceneResult built = make_valve_scene(s);
+  SceneResult built;
+  if (o.scenes == ExperimentScenes::kPlantWall) {
+    built = detail::experiment_plant_wall(o, f.valve);
+    if (built.ok()) {
+      const ValveInstance& v = built.scene.valves.front();
+      built.scene.T_world_sensor_default =
+          orbit_view(v.centre_world, v.axis_world, f.distance_m, f.view_angle_deg, f.elevation_deg);
+    }
+    f.noise = DepthNoiseOptions::harsh();
+  } else {
+    ValveSceneOptions s = detail::experiment_valve(o, f.valve);
+    s.sensor_distance_m = f.distance_m;
+    s.sensor_yaw_deg = f.view_angle_deg;
+    s.sensor_pitch_deg = f.elevation_deg;
+    built = make_valve_scene(s);
+  }
   if (!built.ok()) {
     result.status = built.status;
     result.message = "experiment frame " + std::to_string(index) + ": " + built.message;
     return result;
   }
   f.scene = std::move(built.scene);
-  f.scene.name = "experiment";
+  f.scene.name = o.scenes == ExperimentScenes::kPlantWall ? "experiment_plant_wall" : "experiment";
   f.T_world_sensor = f.scene.T_world_sensor_default;
   result.frames.push_back(std::move(f));
   return result;

@@ -73,11 +73,16 @@ struct ValveSceneOptions {
 
 /// A sensor pose looking at `target` from `distance_m` along `direction`
 /// (unit, pointing from the target toward the sensor) turned by yaw about
-/// world z and then pitched up by pitch (so the sensor looks down).
+/// the vertical and then pitched up by pitch (so the sensor looks down).
+/// The vertical is world z made orthogonal to `direction` (world z itself
+/// for a horizontal direction), so the view is acos(cos yaw cos pitch) off
+/// `direction` for a tilted one too (a tilted valve's axis).
 inline RigidTransformd orbit_view(const Vec3d& target, const Vec3d& direction, double distance_m, double yaw_deg,
                                   double pitch_deg) {
-  const Vec3d yawed = rotation_about(Vec3d::UnitZ(), yaw_deg * kPi<double> / 180.0) * direction;
-  const Vec3d side = yawed.cross(Vec3d::UnitZ());
+  Vec3d up = Vec3d::UnitZ() - direction.z() * direction;
+  up = up.squaredNorm() > 1e-12 ? Vec3d(up.normalized()) : Vec3d::UnitX();  // looking straight down or up
+  const Vec3d yawed = rotation_about(up, yaw_deg * kPi<double> / 180.0) * direction;
+  const Vec3d side = yawed.cross(up);
   const Vec3d dir = side.squaredNorm() > 1e-12 ? rotation_about(side, pitch_deg * kPi<double> / 180.0) * yawed : yawed;
   return look_at(target + distance_m * dir.normalized(), target, Vec3d::UnitZ());
 }
