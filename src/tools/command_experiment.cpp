@@ -191,6 +191,9 @@ int run_experiment(int argc, char** argv) {
   }
   ValveTaskOptions options = task_options_from_args(args);
   if (options.baseline) throw UsageError("option --baseline: the experiment runs both methods");
+  // The robot knows its sensor: the fit's covariances and the validation's
+  // residual limit follow the noise the frames are rendered with.
+  options.sensor = sim::experiment_noise(eo.scenes).model;
   namespace fs = std::filesystem;
   const fs::path dir(args.get("out"));
   std::error_code ec;

@@ -159,7 +159,8 @@ TEST(ClusterModels, SmallWheelWhoseHubFillsTheHole) {
       ASSERT_TRUE(scene.ok()) << scene.message;
       for (std::uint64_t seed : {1u, 2u}) {
         const testing::ValveFrame f =
-            testing::render_valve_frame(scene.scene, scene.scene.T_world_sensor_default, seed, false, "small wheel");
+            testing::render_valve_frame(scene.scene, scene.scene.T_world_sensor_default, seed,
+                                        sim::DepthNoiseOptions::kinect(), "small wheel");
         ASSERT_EQ(f.valves.size(), 1u);
         for (auto [o, score] : {std::pair{ClusterModelOptions{}, &with}, std::pair{off, &without}}) {
           const ClusterModelsResult r = detect_cluster_models(OrganizedView::of(f.cloud), o);

@@ -5,7 +5,7 @@
 // Data sets:
 // - experiment_frame(i): the paper's evaluation set (experiment_set.hpp):
 //   10 valves of outer radius 7-20 cm, 5 viewpoints each (-60..60 degrees),
-//   0.5-3 m away, on a wall with a floor;
+//   0.5-3 m away, on a wall with a floor, or each on a plant wall;
 // - plant_wall_frame(seed): a plant wall (plant_wall.hpp) with 2 valves on
 //   pipes or the wall, tilted axes, bars in front of rings, knobs, and
 //   distractors (spheres, boxes, round gauges, pipe elbows, pipe runs).
@@ -44,12 +44,12 @@ struct ValveFrame {
 };
 
 inline ValveFrame render_valve_frame(const sim::Scene& scene, const RigidTransformd& T_world_sensor, std::uint64_t seed,
-                                     bool harsh, std::string name) {
+                                     const sim::DepthNoiseOptions& noise, std::string name) {
   ValveFrame f;
   f.name = std::move(name);
   sim::RenderOptions ro;
   ro.colors = false;
-  ro.noise = harsh ? sim::DepthNoiseOptions::harsh() : sim::DepthNoiseOptions::kinect();
+  ro.noise = noise;
   ro.seed = seed;
   const PinholeIntrinsics K = PinholeIntrinsics::kinect_vga();
   sim::RenderResult r = sim::render(scene, T_world_sensor, K, ro);
@@ -63,10 +63,13 @@ inline ValveFrame render_valve_frame(const sim::Scene& scene, const RigidTransfo
   return f;
 }
 
-/// Frame i (0..49) of the paper's evaluation set, Kinect noise.
-inline ValveFrame experiment_frame(int i, std::uint64_t seed = 2016) {
+/// Frame i (0..49) of the paper's evaluation set, on clean walls (Kinect
+/// noise) or on plant walls (harsh noise).
+inline ValveFrame experiment_frame(int i, sim::ExperimentScenes scenes = sim::ExperimentScenes::kCleanWall,
+                                   std::uint64_t seed = 2016) {
   sim::ExperimentSetOptions o;
   o.seed = seed;
+  o.scenes = scenes;
   sim::ExperimentSetResult set = sim::make_experiment_frame(o, i);
   if (!set.ok()) {
     ValveFrame f;
@@ -74,7 +77,8 @@ inline ValveFrame experiment_frame(int i, std::uint64_t seed = 2016) {
     return f;
   }
   const sim::ExperimentFrame& e = set.frames.front();
-  return render_valve_frame(e.scene, e.T_world_sensor, e.render_seed, false, "experiment " + std::to_string(i));
+  return render_valve_frame(e.scene, e.T_world_sensor, e.render_seed, e.noise,
+                            std::string(sim::experiment_scenes_name(scenes)) + " experiment " + std::to_string(i));
 }
 
 /// A plant wall with distractors, seen from its default viewpoint (1.8 m).
@@ -87,7 +91,8 @@ inline ValveFrame plant_wall_frame(std::uint64_t seed, bool harsh = false) {
     f.message = s.message;
     return f;
   }
-  return render_valve_frame(s.scene, s.scene.T_world_sensor_default, seed * 7919 + 1, harsh,
+  return render_valve_frame(s.scene, s.scene.T_world_sensor_default, seed * 7919 + 1,
+                            harsh ? sim::DepthNoiseOptions::harsh() : sim::DepthNoiseOptions::kinect(),
                             "plant wall " + std::to_string(seed));
 }
 

@@ -41,6 +41,12 @@ enum class ExperimentScenes {
   kPlantWall,  ///< each valve on a plant wall of its own, harsh noise
 };
 
+/// The depth noise the frames of `s` are rendered with (and so the
+/// sensor model a task run on them should be given).
+inline DepthNoiseOptions experiment_noise(ExperimentScenes s) {
+  return s == ExperimentScenes::kPlantWall ? DepthNoiseOptions::harsh() : DepthNoiseOptions::kinect();
+}
+
 inline const char* experiment_scenes_name(ExperimentScenes s) {
   return s == ExperimentScenes::kPlantWall ? "plant-wall" : "clean";
 }
@@ -202,6 +208,7 @@ inline ExperimentSetResult make_experiment_frame(const ExperimentSetOptions& o, 
   Rng rng(detail::mix_seed(o.seed, 5000 + static_cast<std::uint64_t>(index)));
   f.elevation_deg = rng.uniform(-o.max_elevation_deg, o.max_elevation_deg);
   f.render_seed = rng.next_u64();
+  f.noise = experiment_noise(o.scenes);
   SceneResult built;
   if (o.scenes == ExperimentScenes::kPlantWall) {
     built = detail::experiment_plant_wall(o, f.valve);
@@ -210,7 +217,6 @@ inline ExperimentSetResult make_experiment_frame(const ExperimentSetOptions& o, 
       built.scene.T_world_sensor_default =
           orbit_view(v.centre_world, v.axis_world, f.distance_m, f.view_angle_deg, f.elevation_deg);
     }
-    f.noise = DepthNoiseOptions::harsh();
   } else {
     ValveSceneOptions s = detail::experiment_valve(o, f.valve);
     s.sensor_distance_m = f.distance_m;
