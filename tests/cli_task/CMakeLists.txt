@@ -76,6 +76,16 @@ foreach(cmd valve demo experiment grasp)
   set_tests_properties(cli_task.help_${cmd} PROPERTIES PASS_REGULAR_EXPRESSION "${cmd}")
 endforeach()
 
+# experiment: both kinds of scene, end to end. Measured patches standard
+# successes: 47/50 clean, 36/50 plant-wall; each bound is one under.
+foreach(scenes_min "clean|46" "plant-wall|35")
+  string(REPLACE "|" ";" pair "${scenes_min}")
+  list(GET pair 0 scenes)
+  list(GET pair 1 min)
+  cli_task_test(experiment_${scenes} ${CMAKE_COMMAND} -DTOOL=${tool} "-DDIR=${out}/experiment_${scenes}"
+                -DSCENES=${scenes} -DMIN_PATCHES=${min} -P "${checks}/check_experiment.cmake")
+endforeach()
+
 # demo: runs in a temporary directory with no arguments but --out.
 cli_task_test(demo_outputs ${CMAKE_COMMAND} -DTOOL=${tool} "-DDIR=${out}/demo"
               "-DFILES=scene.pcd;truth.json;result.json;overlay.png;scene.ply" "-DCHECKER=${checks}/check_valve_result.cmake"

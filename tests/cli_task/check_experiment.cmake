@@ -1,0 +1,32 @@
+# Runs `cpatch experiment valves --scenes SCENES --out DIR` and checks it as
+# a user would: exit 0, no stderr (not a terminal: no progress), the table
+# on stdout naming the scenes, the three files written, and experiment.json
+# with the scenes and at least MIN_PATCHES standard successes for the patches.
+file(REMOVE_RECURSE "${DIR}")
+execute_process(COMMAND "${TOOL}" experiment valves --scenes "${SCENES}" --out "${DIR}" RESULT_VARIABLE rc
+                OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "exit code ${rc}: ${err}")
+endif()
+if(NOT err STREQUAL "")
+  message(FATAL_ERROR "unexpected stderr: ${err}")
+endif()
+if(NOT out MATCHES "simulated Table 1, ${SCENES} scenes" OR NOT out MATCHES "patches  standard")
+  message(FATAL_ERROR "unexpected table: ${out}")
+endif()
+foreach(f experiment.csv experiment.json experiment.png)
+  if(NOT EXISTS "${DIR}/${f}")
+    message(FATAL_ERROR "missing ${DIR}/${f}")
+  endif()
+endforeach()
+file(READ "${DIR}/experiment.json" json)
+string(JSON scenes GET "${json}" scenes)
+string(JSON frames GET "${json}" patches frames)
+string(JSON standard GET "${json}" patches standard)
+if(NOT scenes STREQUAL "${SCENES}" OR NOT frames EQUAL 50)
+  message(FATAL_ERROR "experiment.json: scenes '${scenes}', ${frames} frames")
+endif()
+if(standard LESS MIN_PATCHES)
+  message(FATAL_ERROR "patches: ${standard}/50 standard successes, expected at least ${MIN_PATCHES}:\n${out}")
+endif()
+message(STATUS "${out}")
