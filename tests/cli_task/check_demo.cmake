@@ -2,13 +2,8 @@
 # outputs: exit 0, no stderr, a summary on stdout, every file written, and
 # a result.json that passes the valve schema with a grasp.
 file(REMOVE_RECURSE "${DIR}")
-execute_process(COMMAND "${TOOL}" demo --out "${DIR}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "exit code ${rc}: ${err}")
-endif()
-if(NOT err STREQUAL "")
-  message(FATAL_ERROR "unexpected stderr: ${err}")
-endif()
+include("${CMAKE_CURRENT_LIST_DIR}/../support/run_cli.cmake")
+run_cli_expecting_success(out "${TOOL}" demo --out "${DIR}")
 if(NOT out MATCHES "valves in the scene" OR NOT out MATCHES "grasp on patch")
   message(FATAL_ERROR "unexpected summary: ${out}")
 endif()

@@ -3,14 +3,8 @@
 # on stdout naming the scenes, the three files written, and experiment.json
 # with the scenes and at least MIN_PATCHES standard successes for the patches.
 file(REMOVE_RECURSE "${DIR}")
-execute_process(COMMAND "${TOOL}" experiment valves --scenes "${SCENES}" --out "${DIR}" RESULT_VARIABLE rc
-                OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "exit code ${rc}: ${err}")
-endif()
-if(NOT err STREQUAL "")
-  message(FATAL_ERROR "unexpected stderr: ${err}")
-endif()
+include("${CMAKE_CURRENT_LIST_DIR}/../support/run_cli.cmake")
+run_cli_expecting_success(out "${TOOL}" experiment valves --scenes "${SCENES}" --out "${DIR}")
 if(NOT out MATCHES "simulated Table 1, ${SCENES} scenes" OR NOT out MATCHES "patches  standard")
   message(FATAL_ERROR "unexpected table: ${out}")
 endif()

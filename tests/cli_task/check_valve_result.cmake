@@ -4,13 +4,8 @@
 # from the documented set, and at least MIN_VALVES valves (and, with
 # EXPECT_GRASP, a grasp on at least one valve).
 string(REPLACE "|" ";" args "${ARGS}")
-execute_process(COMMAND "${TOOL}" ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "exit code ${rc}: ${err}")
-endif()
-if(NOT err STREQUAL "")
-  message(FATAL_ERROR "unexpected stderr: ${err}")
-endif()
+include("${CMAKE_CURRENT_LIST_DIR}/../support/run_cli.cmake")
+run_cli_expecting_success(out "${TOOL}" ${args})
 if(NOT EXISTS "${RESULT}")
   message(FATAL_ERROR "missing ${RESULT}")
 endif()

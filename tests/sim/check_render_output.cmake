@@ -3,13 +3,8 @@
 # the contract: exit 0, one line on stdout naming both files, nothing on
 # stderr, the PCD and the JSON present, and the JSON's ground truth complete.
 string(REPLACE "|" ";" args "${ARGS}")
-execute_process(COMMAND "${TOOL}" ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "exit code ${rc}: ${err}")
-endif()
-if(NOT err STREQUAL "")
-  message(FATAL_ERROR "unexpected stderr: ${err}")
-endif()
+include("${CMAKE_CURRENT_LIST_DIR}/../support/run_cli.cmake")
+run_cli_expecting_success(out "${TOOL}" ${args})
 string(REGEX REPLACE "\\.pcd$" ".json" json_path "${OUT_PCD}")
 if(NOT out MATCHES "^wrote [^\n]*\\.pcd \\(640x480, [0-9]+ points\\) and [^\n]*\\.json\n$")
   message(FATAL_ERROR "unexpected stdout: '${out}'")
