@@ -377,7 +377,7 @@ TEST(ExperimentSet, PlantWallFramesKeepTheValvesAndTheirViewpoints) {
     EXPECT_GT(f.scene.objects.size(), c.scene.objects.size() + 2);
     EXPECT_EQ(f.noise.random_dropout_probability, DepthNoiseOptions::harsh().random_dropout_probability);
     // One plant wall per valve, seen from all its viewpoints.
-    const ExperimentFrame& first = set.frames[std::size_t(f.valve * 5)];
+    const ExperimentFrame& first = set.frames[std::size_t(f.valve) * o.view_angles_deg.size()];
     EXPECT_EQ(v.centre_world, first.scene.valves.at(0).centre_world);
     EXPECT_EQ(f.scene.objects.size(), first.scene.objects.size());
     const double tilt = deg(std::acos(std::min(1.0, v.axis_world.y())));

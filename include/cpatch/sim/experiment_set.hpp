@@ -63,7 +63,7 @@ struct ExperimentSetOptions {
   double min_ring_thickness_m = 0.03;                       ///< 2 r
   double max_ring_thickness_m = 0.05;
   double max_elevation_deg = 10.0;  ///< the sensor's height varies: elevation drawn in [-max, max]
-  double max_tilt_deg = 0.0;        ///< valve axis tilt from the wall normal (the paper's valves: 0)
+  double max_tilt_deg = 0.0;        ///< clean walls: valve axis tilt from the wall normal (the paper's valves: 0)
   /// The plant walls' valve axis tilt, at most. The viewpoints go around
   /// each valve's own axis, so a tilt moves the sensor, not the view of the
   /// ring: at 20 degrees a 60 degree view from 3 m stays 0.5 m off the wall.
