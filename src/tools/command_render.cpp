@@ -26,7 +26,7 @@ namespace {
 using nlohmann::ordered_json;
 
 struct RenderJob {
-  std::string scene_name;        // valve, plant, table, experiment
+  std::string scene_name;        // valve, plant, table, experiment, plant_experiment
   int experiment_index = -1;
   std::uint64_t seed = 1;
   std::string noise_name;        // kinect, harsh, none
@@ -37,12 +37,19 @@ struct RenderJob {
   std::optional<sim::ExperimentFrame> frame;
 };
 
-int parse_experiment_index(const std::string& scene, int frames) {
-  const std::string digits = scene.substr(std::string("experiment:").size());
+/// Scene names of the experiment set's frames: experiment:<i> (clean walls)
+/// and plant-experiment:<i> (plant walls).
+constexpr const char* kCleanExperiment = "experiment:";
+constexpr const char* kPlantExperiment = "plant-experiment:";
+
+bool starts_with(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+int parse_experiment_index(const std::string& scene, const std::string& prefix, int frames) {
+  const std::string digits = scene.substr(prefix.size());
   char* end = nullptr;
   const long i = std::strtol(digits.c_str(), &end, 10);
   if (digits.empty() || *end != '\0' || i < 0 || i >= frames) {
-    throw UsageError("option --scene experiment:<i> needs i in [0, " + std::to_string(frames - 1) + "], got '" +
+    throw UsageError("option --scene " + prefix + "<i> needs i in [0, " + std::to_string(frames - 1) + "], got '" +
                      digits + "'");
   }
   return static_cast<int>(i);
@@ -62,20 +69,23 @@ void build_scene(RenderJob* job) {
     sim::TableSceneOptions o;
     o.seed = job->seed;
     built = sim::make_table_scene(o);
-  } else if (s.rfind("experiment:", 0) == 0) {
+  } else if (starts_with(s, kCleanExperiment) || starts_with(s, kPlantExperiment)) {
+    const bool plant = starts_with(s, kPlantExperiment);
     sim::ExperimentSetOptions o;
     o.seed = job->seed;
-    job->experiment_index = parse_experiment_index(s, o.frame_count());
+    o.scenes = plant ? sim::ExperimentScenes::kPlantWall : sim::ExperimentScenes::kCleanWall;
+    job->experiment_index = parse_experiment_index(s, plant ? kPlantExperiment : kCleanExperiment, o.frame_count());
     sim::ExperimentSetResult r = sim::make_experiment_frame(o, job->experiment_index);
     if (!r.ok()) throw std::runtime_error(r.message);
     job->frame = std::move(r.frames.front());
     job->scene = job->frame->scene;
     job->T_world_sensor = job->frame->T_world_sensor;
     job->render_seed = job->frame->render_seed;
-    job->scene_name = "experiment";
+    job->scene_name = plant ? "plant_experiment" : "experiment";
     return;
   } else {
-    throw UsageError("option --scene expects valve, plant, table or experiment:<i>, got '" + s + "'");
+    throw UsageError("option --scene expects valve, plant, table, experiment:<i> or plant-experiment:<i>, got '" + s +
+                     "'");
   }
   if (!built.ok()) throw std::runtime_error(built.message);
   job->scene = std::move(built.scene);
@@ -190,7 +200,8 @@ ordered_json truth_json(const RenderJob& job, const PinholeIntrinsics& K, const 
   if (job.frame) {
     j["experiment"] = {{"index", job.frame->index}, {"valve", job.frame->valve}, {"view", job.frame->view},
                        {"view_angle_deg", job.frame->view_angle_deg}, {"elevation_deg", job.frame->elevation_deg},
-                       {"distance_m", job.frame->distance_m}};
+                       {"distance_m", job.frame->distance_m},
+                       {"scenes", job.scene_name == "plant_experiment" ? "plant-wall" : "clean"}};
   }
   j["intrinsics"] = {{"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy}, {"width", K.width}, {"height", K.height}};
   j["render"] = {{"render_seed", job.render_seed}, {"min_depth_m", ro.min_depth_m}, {"max_depth_m", ro.max_depth_m},
@@ -203,18 +214,22 @@ ordered_json truth_json(const RenderJob& job, const PinholeIntrinsics& K, const 
 }
 
 int run_render(int argc, char** argv) {
-  ArgParser args("render", "render [--scene valve|plant|table|experiment:<i>] [--seed N] [--noise kinect|harsh|none] "
-                           "[--out DIR|FILE.pcd]");
-  args.option("scene", "NAME", "valve, plant (plant wall), table, or experiment:<i> (frame i of the paper's set)",
+  ArgParser args("render",
+                 "render [--scene valve|plant|table|experiment:<i>|plant-experiment:<i>] [--seed N] "
+                 "[--noise kinect|harsh|none] [--out DIR|FILE.pcd]");
+  args.option("scene", "NAME",
+              "valve, plant (plant wall), table, experiment:<i> (frame i of the paper's set) or plant-experiment:<i> "
+              "(frame i of the set on plant walls)",
               "valve")
       .option("seed", "N", "seed of the scene (plant, table, experiment set) and of the sensor noise", "1")
-      .option("noise", "MODEL", "kinect, harsh or none (default: harsh for plant, kinect otherwise)")
+      .option("noise", "MODEL", "kinect, harsh or none (default: harsh for plant and plant-experiment, kinect otherwise)")
       .option("out", "PATH", "an existing directory (gets <scene>_seed<N>.pcd) or a .pcd file", ".");
   if (!args.parse(argc, argv)) return 0;
   RenderJob job;
   job.scene_name = args.get("scene");
   job.seed = args.get_uint64("seed");
-  job.noise_name = args.has("noise") ? args.get("noise") : (job.scene_name == "plant" ? "harsh" : "kinect");
+  const bool plant = job.scene_name == "plant" || starts_with(job.scene_name, kPlantExperiment);
+  job.noise_name = args.has("noise") ? args.get("noise") : (plant ? "harsh" : "kinect");
   sim::RenderOptions ro;
   ro.noise = noise_model(job.noise_name);
   build_scene(&job);

@@ -13,7 +13,8 @@ endif()
 if(TARGET cpatch_tool)
   set(render_out "${CMAKE_CURRENT_BINARY_DIR}/render_out")
   file(MAKE_DIRECTORY "${render_out}")
-  foreach(job "valve|valve3|1" "plant|plant2|1" "table|table1|0" "experiment:7|experiment7|1")
+  foreach(job "valve|valve3|1" "plant|plant2|1" "table|table1|0" "experiment:7|experiment7|1"
+              "plant-experiment:7|plant_experiment7|1")
     string(REPLACE "|" ";" job "${job}")
     list(GET job 0 scene)
     list(GET job 1 stem)
@@ -28,7 +29,8 @@ if(TARGET cpatch_tool)
            COMMAND cpatch_tool render --scene experiment:7 --seed 5 --out "${render_out}")
   set_tests_properties(sim.tool.render_into_directory PROPERTIES LABELS "unit;sim"
                        PASS_REGULAR_EXPRESSION "experiment_7_seed5\\.pcd")
-  foreach(bad "--scene|moon" "--scene|experiment:50" "--scene|experiment:x" "--seed|-1" "--seed|1.5"
+  foreach(bad "--scene|moon" "--scene|experiment:50" "--scene|experiment:x" "--scene|plant-experiment:-1"
+              "--scene|plant-experiment:" "--seed|-1" "--seed|1.5"
               "--noise|loud" "--out|${render_out}/missing/dir" "--bogus")
     string(REGEX REPLACE "[^A-Za-z0-9]+" "_" bad_name "${bad}")
     add_test(NAME sim.tool.render_rejects${bad_name}
