@@ -35,6 +35,7 @@ struct RenderJob {
   RigidTransformd T_world_sensor;
   std::uint64_t render_seed = 1;
   std::optional<sim::ExperimentFrame> frame;
+  sim::ExperimentScenes experiment_scenes = sim::ExperimentScenes::kCleanWall;  // of `frame`
 };
 
 /// Scene names of the experiment set's frames: experiment:<i> (clean walls)
@@ -81,6 +82,7 @@ void build_scene(RenderJob* job) {
     job->scene = job->frame->scene;
     job->T_world_sensor = job->frame->T_world_sensor;
     job->render_seed = job->frame->render_seed;
+    job->experiment_scenes = o.scenes;
     job->scene_name = plant ? "plant_experiment" : "experiment";
     return;
   } else {
@@ -201,7 +203,7 @@ ordered_json truth_json(const RenderJob& job, const PinholeIntrinsics& K, const 
     j["experiment"] = {{"index", job.frame->index}, {"valve", job.frame->valve}, {"view", job.frame->view},
                        {"view_angle_deg", job.frame->view_angle_deg}, {"elevation_deg", job.frame->elevation_deg},
                        {"distance_m", job.frame->distance_m},
-                       {"scenes", job.scene_name == "plant_experiment" ? "plant-wall" : "clean"}};
+                       {"scenes", sim::experiment_scenes_name(job.experiment_scenes)}};
   }
   j["intrinsics"] = {{"fx", K.fx}, {"fy", K.fy}, {"cx", K.cx}, {"cy", K.cy}, {"width", K.width}, {"height", K.height}};
   j["render"] = {{"render_seed", job.render_seed}, {"min_depth_m", ro.min_depth_m}, {"max_depth_m", ro.max_depth_m},
