@@ -353,6 +353,45 @@ TEST(FitPatchBadInput, NoiseTooLargeForThePatchEndsDegenerateNotAsANeedle) {
   }
 }
 
+/// 100 points of the visible half of a tube (radius a, axis along y, 2 m in
+/// front of the sensor) under a patch of half-length 3.4 cm, with depth
+/// noise `sigma` along the ray and 1 mm across it, and those covariances.
+struct NoisyStrip {
+  std::vector<Vec3d> points;
+  std::vector<Mat3d> covariances;
+};
+NoisyStrip noisy_tube_strip(double a, double sigma, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::normal_distribution<double> depth(0, sigma), lateral(0, 0.001);
+  const double half_length = 0.034;
+  NoisyStrip s;
+  while (s.points.size() < 100) {
+    const double x = a * u(rng), y = half_length * u(rng);
+    if (x * x + y * y > half_length * half_length) continue;
+    s.points.emplace_back(x + lateral(rng), y + lateral(rng), 2.0 - std::sqrt(a * a - x * x) + depth(rng));
+    s.covariances.push_back(Vec3d(1e-6, 1e-6, sigma * sigma).asDiagonal());
+  }
+  return s;
+}
+
+TEST(FitPatch, DepthNoiseWiderThanTheTubeStillGivesTheNormal) {
+  // A 3.6 cm wide tube under 1.5 cm of depth noise: the points' spread is
+  // least across the tube, not along the ray. The plane start takes the
+  // noise covariance out of the scatter, so LM starts facing the sensor.
+  // Measured: 39 of 40 fits within 25 deg (median 7.6 deg); from the raw
+  // scatter's axes, 19 of 40 (median 24.7 deg) and 5 fits ran away.
+  int facing = 0;
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    const NoisyStrip s = noisy_tube_strip(0.018, 0.015, seed);
+    FitWorkspace<double> ws;
+    const auto r = fit_patch<double, double>(Span<const Vec3d>(s.points), Span<const Mat3d>(s.covariances),
+                                             FitOptions(), ws);
+    if (r.ok() && r.patch.normal().dot(-Vec3d::UnitZ()) > std::cos(25.0 * kPi<double> / 180.0)) ++facing;
+  }
+  EXPECT_GE(facing, 36);
+}
+
 TEST(FitPatch, StronglyCurvedPatchesAreWithinTheCurvatureLimit) {
   // |k| r = 3.5 (a 1.3 cm tube under a 4 cm patch, 6 cm deep at the
   // edge) is recovered (the quadric start is far off at such depths, and

@@ -1,9 +1,10 @@
 #pragma once
 /// \file
 /// Weighted plane initialisation (step 2 of the fit): the weighted centroid
-/// and the eigenvector of the weighted scatter matrix with the smallest
-/// eigenvalue, oriented toward the viewpoint.
+/// and the eigenvector with the smallest eigenvalue of the weighted scatter
+/// matrix less the points' mean covariance, oriented toward the viewpoint.
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
@@ -54,6 +55,22 @@ PlaneDegeneracy fit_weighted_plane(PointSet<S>& set, const Vec3<S>& viewpoint, S
     acc[8] += wx * z;
     acc[9] += wy * z;
   }
+  // The weighted mean covariance, from at most 16 points spread through
+  // the set: a sensor's covariances change slowly over a hand-sized patch,
+  // and a full pass cost 6 % of a 200-point fit.
+  S noise_sum[6] = {S(0), S(0), S(0), S(0), S(0), S(0)};
+  S noise_w = S(0);
+  const int stride = std::max(1, set.size / 16);
+  for (int k = 0; k < set.size; k += stride) {
+    const S w = set.valid[k] / (set.sxx[k] + set.syy[k] + set.szz[k]);
+    noise_w += w;
+    noise_sum[0] += w * set.sxx[k];
+    noise_sum[1] += w * set.syy[k];
+    noise_sum[2] += w * set.szz[k];
+    noise_sum[3] += w * set.sxy[k];
+    noise_sum[4] += w * set.sxz[k];
+    noise_sum[5] += w * set.syz[k];
+  }
   S sum[10];
   for (int k = 0; k < 10; ++k) sum[k] = acc[k].sum();
   const S wsum = sum[0];
@@ -73,12 +90,37 @@ PlaneDegeneracy fit_weighted_plane(PointSet<S>& set, const Vec3<S>& viewpoint, S
   plane.centroid = set.origin;
   Vec3<S> normal = eig.eigenvectors().col(0).normalized();
   Vec3<S> major = eig.eigenvectors().col(2).normalized();
+  plane.variances = Vec3<S>(ev[2], ev[1], ev[0]);
+  // The scatter is the surface's spread plus the noise's, and a range
+  // sensor's noise runs along its rays. Where that noise rivals the patch's
+  // width, the scatter's least direction lies across the patch, in the
+  // image plane, and LM starts from a patch seen edge-on. The axes then
+  // come from the scatter less the mean covariance's anisotropic part (the
+  // isotropic part moves no axis). On a 3.6 cm wide tube under 1.5 cm of
+  // depth noise, 19 of 40 fits ended with the normal within 25 deg from the
+  // scatter's own axes, 39 from these (tests/fit/patch_fitter_test.cpp).
+  // Below a twentieth of the middle spread the correction turns the axes
+  // by a few degrees at most, which LM's first step takes out: the second
+  // eigensolve is skipped (it cost 6 % of a 50-point fit). The variances
+  // and the degeneracy tests stay on the scatter: they are about the points.
+  Mat3<S> noise;
+  noise << noise_sum[0], noise_sum[3], noise_sum[4], noise_sum[3], noise_sum[1], noise_sum[5], noise_sum[4],
+      noise_sum[5], noise_sum[2];
+  noise /= noise_w;
+  noise.diagonal().array() -= noise.trace() / S(3);
+  const bool corrected = noise.norm() > S(0.05) * ev[1];
+  if (corrected) {
+    Eigen::SelfAdjointEigenSolver<Mat3<S>> axes;
+    axes.computeDirect(Mat3<S>(scatter - noise));
+    normal = axes.eigenvectors().col(0).normalized();
+    major = axes.eigenvectors().col(2).normalized();
+  }
   if (normal.dot(viewpoint - plane.centroid) < S(0)) normal = -normal;
   major = (major - major.dot(normal) * normal).normalized();
   plane.frame.col(0) = major;
   plane.frame.col(1) = normal.cross(major);
   plane.frame.col(2) = normal;
-  plane.variances = Vec3<S>(ev[2], ev[1], ev[0]);
+  if (corrected) plane.variances = (plane.frame.transpose() * scatter * plane.frame).diagonal().cwiseMax(S(0));
 
   const S scale = set.origin.norm() + S(1);
   const S tiny = S(100) * Eigen::NumTraits<S>::epsilon() * scale;
