@@ -102,6 +102,7 @@ struct ObjectGraspTask::Buffers {
       ObjectGraspPatch& p = o.patches[k];
       p.seed_index = static_cast<int>(seeds_[k]);
       p.fitted = c.fit.ok();
+      p.fit_status = c.fit.status;
       p.patch = p.fitted ? c.patch
                          : Patch<double>(Surface<double>::plane(), Bound<double>::circle(options_.hand_half_size_m),
                                          {Mat3d::Identity(), view.point(seeds_[k]).cast<double>()});

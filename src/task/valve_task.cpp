@@ -299,6 +299,7 @@ struct ValveTask::Buffers {
       ValveTaskPatch& p = v.patches[k];
       p.seed_index = static_cast<int>(seeds[k]);
       p.fitted = c.fit.ok();
+      p.fit_status = c.fit.status;
       p.patch = p.fitted ? c.patch
                          : Patch<double>(Surface<double>::plane(), Bound<double>::circle(o.hand_half_size_m),
                                          {Mat3d::Identity(), view.point(seeds[k]).cast<double>()});

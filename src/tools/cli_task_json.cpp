@@ -34,7 +34,8 @@ ordered_json matrix_json(const Mat3d& R) {
   return rows;
 }
 
-ordered_json patch_json(const Patch<double>& patch, double residual, double coverage, const char* status) {
+ordered_json patch_json(const Patch<double>& patch, double residual, double coverage, const char* status,
+                        const char* fit_failure) {
   const Bound<double>& b = patch.bound();
   ordered_json size = ordered_json::array();
   for (int i = 0; i < Bound<double>::param_count(b.type()); ++i) size.push_back(b.params()[static_cast<std::size_t>(i)]);
@@ -44,7 +45,8 @@ ordered_json patch_json(const Patch<double>& patch, double residual, double cove
           {"bound", {{"type", to_string(b.type())}, {"size", size}}},
           {"residual", number(residual)},
           {"coverage", number(coverage)},
-          {"status", status}};
+          {"status", status},
+          {"fit_failure", fit_failure ? ordered_json(fit_failure) : ordered_json(nullptr)}};
 }
 
 ordered_json grasp_json(const GraspAffordance<double>& g) {
@@ -68,7 +70,10 @@ ordered_json valve_result_json(const ValveTaskResult& result) {
   ordered_json valves = ordered_json::array();
   for (const ValveTaskValve& v : result.valves) {
     ordered_json patches = ordered_json::array();
-    for (const ValveTaskPatch& p : v.patches) patches.push_back(patch_json(p.patch, p.residual, p.coverage, to_string(p.status)));
+    for (const ValveTaskPatch& p : v.patches) {
+      patches.push_back(patch_json(p.patch, p.residual, p.coverage, to_string(p.status),
+                                   p.fitted ? nullptr : to_string(p.fit_status)));
+    }
     valves.push_back({{"center", vec3_json(v.detection.ring.centre)},
                       {"normal", vec3_json(v.detection.ring.normal)},
                       {"radius", v.detection.ring.radius},

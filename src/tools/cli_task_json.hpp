@@ -22,7 +22,9 @@ ordered_json vec3_json(const Vec3d& v);
 /// Row-major 3x3.
 ordered_json matrix_json(const Mat3d& R);
 /// One patch: center, rotation, curvature, bound, residual, coverage, status.
-ordered_json patch_json(const Patch<double>& patch, double residual, double coverage, const char* status);
+/// `fit_failure`: the FitStatus name of a failed fit, nullptr (JSON null) for a fitted patch.
+ordered_json patch_json(const Patch<double>& patch, double residual, double coverage, const char* status,
+                        const char* fit_failure);
 /// The grasp object or null.
 ordered_json grasp_json(const GraspAffordance<double>& grasp);
 /// The whole RESULT.json of the valve task (the schema of `cpatch valve --help`).

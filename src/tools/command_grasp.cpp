@@ -20,7 +20,10 @@ ordered_json object_result_json(const ObjectGraspResult& r) {
   ordered_json objects = ordered_json::array();
   for (const ObjectGraspObject& o : r.objects) {
     ordered_json patches = ordered_json::array();
-    for (const ObjectGraspPatch& p : o.patches) patches.push_back(patch_json(p.patch, p.residual, p.coverage, to_string(p.status)));
+    for (const ObjectGraspPatch& p : o.patches) {
+      patches.push_back(patch_json(p.patch, p.residual, p.coverage, to_string(p.status),
+                                   p.fitted ? nullptr : to_string(p.fit_status)));
+    }
     objects.push_back({{"center", vec3_json(o.centroid)}, {"points", o.points}, {"patches", patches},
                        {"grasp", grasp_json(o.grasp)}});
   }

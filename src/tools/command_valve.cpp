@@ -15,7 +15,8 @@ namespace {
 constexpr const char* kSchema =
     "RESULT.json (sensor frame, metres): {\"valves\": [{\"center\", \"normal\" (unit, toward the sensor), \"radius\",\n"
     "  \"refined_radius\" (or null), \"inliers\", \"patches\": [{\"center\", \"rotation\" (row-major), \"curvature\": [kx, ky],\n"
-    "  \"bound\": {\"type\", \"size\"}, \"residual\", \"coverage\", \"status\"}], \"grasp\": null or {\"position\", \"rotation\"\n"
+    "  \"bound\": {\"type\", \"size\"}, \"residual\", \"coverage\", \"status\", \"fit_failure\" (null, or why the fit\n"
+    "  failed: degenerate, too_few_points, ...)}], \"grasp\": null or {\"position\", \"rotation\"\n"
     "  (columns = hand x, y, z), \"patch\", \"manipulability\"}}], \"timing_ms\": {\"total\", per step}}";
 
 }  // namespace

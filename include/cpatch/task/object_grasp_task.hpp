@@ -123,6 +123,7 @@ inline const char* to_string(ObjectGraspStatus s) {
 struct ObjectGraspPatch {
   int seed_index = -1;
   bool fitted = false;
+  FitStatus fit_status = FitStatus::kConverged;  ///< why the fit failed when !fitted
   Patch<double> patch;
   double residual = std::numeric_limits<double>::quiet_NaN();
   double coverage = std::numeric_limits<double>::quiet_NaN();

@@ -166,6 +166,7 @@ inline const char* to_string(ValveTaskStatus s) {
 struct ValveTaskPatch {
   int seed_index = -1;        ///< grid index of the seed pixel (-1 for baseline poses)
   bool fitted = false;        ///< false: the fit failed, `patch` is a placeholder at the seed point
+  FitStatus fit_status = FitStatus::kConverged;  ///< why the fit failed when !fitted (baseline poses: kConverged)
   Patch<double> patch;        ///< in the grasp frame once GraspFrameStage ran, else as fitted
   double residual = std::numeric_limits<double>::quiet_NaN();  ///< RMS [m]; NaN when not fitted
   double coverage = std::numeric_limits<double>::quiet_NaN();  ///< [0, 1]; NaN when not fitted
