@@ -1,5 +1,7 @@
 #include "cpatch/cloud/intrinsics_estimation.hpp"
 
+#include <random>
+
 #include <gtest/gtest.h>
 
 #include "cloud/synthetic_scene.hpp"
@@ -34,6 +36,26 @@ TEST(EstimateIntrinsics, RecoversAPinholeFromNoisyPoints) {
   EXPECT_LT(e.rms_error_px, 1e-2);
   EXPECT_EQ(e.intrinsics.width, 640);
   EXPECT_GT(e.points_used, 1000u);
+}
+
+TEST(EstimateIntrinsics, AcceptsLateralPixelNoise) {
+  // Pixel positions off by N(0, 0.45 px) on u and v, as the simulator's
+  // harsh sensor: the fit stays near the truth and the cloud is accepted.
+  Scene scene(odd_intrinsics());
+  scene.plane({0, 0, 2.0}, {0.2, -0.3, -1}, 1);
+  OrganizedCloud cloud = scene.render();
+  std::mt19937_64 rng(3);
+  std::normal_distribution<float> px(0.f, 0.45f);
+  for (auto& p : cloud.points) {
+    if (!p.allFinite()) continue;
+    p.x() += p.z() / 570.3f * px(rng);
+    p.y() += p.z() / 568.1f * px(rng);
+  }
+  const IntrinsicsEstimate e = estimate_intrinsics(OrganizedView::of(cloud));
+  ASSERT_TRUE(e.ok()) << e.message;
+  EXPECT_GT(e.rms_error_px, 0.5);  // what max_rms_px = 0.5 refused
+  EXPECT_NEAR(e.intrinsics.fx, 570.3, 1.0);
+  EXPECT_NEAR(e.intrinsics.cy, 241.7, 1.0);
 }
 
 TEST(EstimateIntrinsics, IgnoresAFewEditedPoints) {

@@ -26,7 +26,11 @@ struct IntrinsicsEstimationOptions {
   int sample_step = 2;         ///< use every sample_step-th pixel in u and v (>= 1)
   int min_points = 50;         ///< fewer valid points than this: kTooFewPoints (>= 3)
   double outlier_px = 2.0;     ///< second pass drops points this far off the first fit [px] (> 0)
-  double max_rms_px = 0.5;     ///< worse final RMS reprojection error: kNotPinhole [px] (> 0)
+  /// Worse final RMS reprojection error: kNotPinhole [px] (> 0). A sensor's
+  /// lateral noise shows here (0.57 px for sim::DepthNoiseOptions::harsh(),
+  /// 0.45 px per axis, which 0.5 refused); a cloud moved out of the sensor
+  /// frame is off by far more.
+  double max_rms_px = 1.0;
 
   bool validate(std::string* why = nullptr) const {
     auto fail = [&](const std::string& m) {
