@@ -77,8 +77,8 @@ foreach(cmd valve demo experiment grasp)
 endforeach()
 
 # experiment: both kinds of scene, end to end. Measured patches standard
-# successes: 47/50 clean, 36/50 plant-wall; each bound is one under.
-foreach(scenes_min "clean|46" "plant-wall|35")
+# successes: 47/50 clean, 38/50 plant-wall; each bound is one under.
+foreach(scenes_min "clean|46" "plant-wall|37")
   string(REPLACE "|" ";" pair "${scenes_min}")
   list(GET pair 0 scenes)
   list(GET pair 1 min)
