@@ -21,8 +21,9 @@ using nlohmann::ordered_json;
 ordered_json vec3_json(const Vec3d& v);
 /// Row-major 3x3.
 ordered_json matrix_json(const Mat3d& R);
-/// One patch: center, rotation, curvature, bound, residual, coverage, status.
-/// `fit_failure`: the FitStatus name of a failed fit, nullptr (JSON null) for a fitted patch.
+/// One patch: center, rotation, curvature, bound, residual, coverage, status,
+/// fit_failure (`fit_failure`: the FitStatus name of a failed fit, nullptr
+/// for a fitted patch, written as null).
 ordered_json patch_json(const Patch<double>& patch, double residual, double coverage, const char* status,
                         const char* fit_failure);
 /// The grasp object or null.

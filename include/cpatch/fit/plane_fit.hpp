@@ -2,7 +2,8 @@
 /// \file
 /// Weighted plane initialisation (step 2 of the fit): the weighted centroid
 /// and the eigenvector with the smallest eigenvalue of the weighted scatter
-/// matrix less the points' mean covariance, oriented toward the viewpoint.
+/// matrix (less the anisotropic part of the points' mean covariance where
+/// that is large), oriented toward the viewpoint.
 
 #include <algorithm>
 #include <cmath>
@@ -99,10 +100,11 @@ PlaneDegeneracy fit_weighted_plane(PointSet<S>& set, const Vec3<S>& viewpoint, S
   // isotropic part moves no axis). On a 3.6 cm wide tube under 1.5 cm of
   // depth noise, 19 of 40 fits ended with the normal within 25 deg from the
   // scatter's own axes, 39 from these (tests/fit/patch_fitter_test.cpp).
-  // Below a twentieth of the middle spread the correction turns the axes
-  // by a few degrees at most, which LM's first step takes out: the second
-  // eigensolve is skipped (it cost 6 % of a 50-point fit). The variances
-  // and the degeneracy tests stay on the scatter: they are about the points.
+  // Below a twentieth of the middle spread the correction could turn a
+  // well-separated normal by about that many radians, which LM takes out:
+  // the second eigensolve is then skipped (done always, it cost 6 % of a
+  // 50-point fit). The variances and the degeneracy tests stay on the
+  // scatter: they are about the points.
   Mat3<S> noise;
   noise << noise_sum[0], noise_sum[3], noise_sum[4], noise_sum[3], noise_sum[1], noise_sum[5], noise_sum[4],
       noise_sum[5], noise_sum[2];
