@@ -379,8 +379,9 @@ TEST(FitPatch, DepthNoiseWiderThanTheTubeStillGivesTheNormal) {
   // A 3.6 cm wide tube under 1.5 cm of depth noise: the points' spread is
   // least across the tube, not along the ray. The plane start takes the
   // noise covariance out of the scatter, so LM starts facing the sensor.
-  // Measured: 39 of 40 fits within 25 deg (median 7.6 deg); from the raw
-  // scatter's axes, 19 of 40 (median 24.7 deg) and 5 fits ran away.
+  // Measured: 39 of 40 fits within 25 deg (median 7.6 deg over the fits
+  // that succeeded); from the raw scatter's axes, 19 of 40 (median 20.8
+  // deg) and 15 fits ran toward the curvature limit (kDegenerate).
   int facing = 0;
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
     const NoisyStrip s = noisy_tube_strip(0.018, 0.015, seed);
