@@ -59,18 +59,14 @@ PlaneDegeneracy fit_weighted_plane(PointSet<S>& set, const Vec3<S>& viewpoint, S
   // The weighted mean covariance, from at most 16 points spread through
   // the set: a sensor's covariances change slowly over a hand-sized patch,
   // and a full pass cost 6 % of a 200-point fit.
-  S noise_sum[6] = {S(0), S(0), S(0), S(0), S(0), S(0)};
+  Mat3<S> noise = Mat3<S>::Zero();
   S noise_w = S(0);
   const int stride = std::max(1, set.size / 16);
   for (int k = 0; k < set.size; k += stride) {
-    const S w = set.valid[k] / (set.sxx[k] + set.syy[k] + set.szz[k]);
+    const Mat3<S> c = set.covariance(k);
+    const S w = set.valid[k] / c.trace();
+    noise += w * c;
     noise_w += w;
-    noise_sum[0] += w * set.sxx[k];
-    noise_sum[1] += w * set.syy[k];
-    noise_sum[2] += w * set.szz[k];
-    noise_sum[3] += w * set.sxy[k];
-    noise_sum[4] += w * set.sxz[k];
-    noise_sum[5] += w * set.syz[k];
   }
   S sum[10];
   for (int k = 0; k < 10; ++k) sum[k] = acc[k].sum();
@@ -105,9 +101,6 @@ PlaneDegeneracy fit_weighted_plane(PointSet<S>& set, const Vec3<S>& viewpoint, S
   // the second eigensolve is then skipped (done always, it cost 6 % of a
   // 50-point fit). The variances and the degeneracy tests stay on the
   // scatter: they are about the points.
-  Mat3<S> noise;
-  noise << noise_sum[0], noise_sum[3], noise_sum[4], noise_sum[3], noise_sum[1], noise_sum[5], noise_sum[4],
-      noise_sum[5], noise_sum[2];
   noise /= noise_w;
   noise.diagonal().array() -= noise.trace() / S(3);
   const bool corrected = noise.norm() > S(0.05) * ev[1];
