@@ -177,6 +177,28 @@ TEST(RefineTorus, OddAndEvenPointCounts) {
   EXPECT_LT((odd.circle.centre - even.circle.centre).norm(), 1e-3);
 }
 
+// variance(p, g) skips the unit ray that noise(p) forms: both must give the
+// same variance, along the ray (axial), across it (lateral) and between,
+// near and far, and at the sensor's origin (no ray: lateral only).
+TEST(RefinementOptions, PointVarianceEqualsTheNoiseModel) {
+  RefinementOptions o;
+  const Vec3d points[] = {{0.1, -0.2, 0.6}, {-0.8, 0.4, 2.9}, {0.0, 0.0, 1.5}, {1.2, 0.9, 3.5}};
+  for (const Vec3d& p : points) {
+    const Vec3d ray = p.normalized();
+    const Vec3d across = ray.unitOrthogonal();
+    const double sa = o.axial_sigma_per_m2 * p.z() * p.z(), sl = o.lateral_sigma_per_m * p.z();
+    EXPECT_NEAR(o.variance(p, ray), sa * sa, 1e-12 * sa * sa);
+    EXPECT_NEAR(o.variance(p, across), sl * sl, 1e-12 * sa * sa);
+    for (double deg : {10.0, 45.0, 80.0}) {
+      const double t = deg * kPi<double> / 180;
+      const Vec3d g = std::cos(t) * ray + std::sin(t) * across;
+      EXPECT_NEAR(o.variance(p, g), o.noise(p).variance(g), 1e-12 * sa * sa) << deg;
+    }
+  }
+  const Vec3d g(0.0, 0.6, 0.8);
+  EXPECT_EQ(o.variance(Vec3d::Zero(), g), o.noise(Vec3d::Zero()).variance(g));
+}
+
 TEST(RefinementOptions, Validate) {
   RefinementOptions o;
   EXPECT_TRUE(o.validate());

@@ -88,7 +88,16 @@ struct RefinementOptions {
   }
 
   /// Variance of a residual with point gradient g (unit) at point p.
-  double variance(const Vec3d& p, const Vec3d& g) const { return noise(p).variance(g); }
+  /// noise(p).variance(g) without forming the unit ray: (g . p)^2 / |p|^2
+  /// for (g . ray)^2 saves a square root and three divisions, which count
+  /// in the ring tests (ring_statistics: 15 % of Method I's clustering and
+  /// ring search time on plant walls).
+  double variance(const Vec3d& p, const Vec3d& g) const {
+    const double z = std::max(p.z(), 1e-3), range2 = p.squaredNorm();
+    const double sa = axial_sigma_per_m2 * z * z, sl = lateral_sigma_per_m * z;
+    const double gp = g.dot(p), c2 = range2 > 0 ? gp * gp / range2 : 0.0;
+    return sl * sl + (sa * sa - sl * sl) * c2;
+  }
 };
 
 struct RefinementReport {
@@ -453,12 +462,15 @@ inline double lateral_tube_radius(Span<const Vec3f> points, const Circle3d& circ
     const Vec3d q = d - circle.normal.dot(d) * circle.normal;
     const double rho = q.norm();
     if (!(rho > 0)) continue;
-    const Vec3d nearest = circle.centre + (circle.radius / rho) * q;
-    const Vec3d tangent = circle.normal.cross(q / rho);
-    const Vec3d across = p.normalized().cross(tangent);
-    const double an = across.norm();
-    if (!(an > 0.5)) continue;  // the tube runs within 30 deg of the ray here: no clean silhouette
-    const double e = (p - nearest).dot(across / an);
+    const double inv_rho = 1.0 / rho;
+    const Vec3d nearest = circle.centre + (circle.radius * inv_rho) * q;
+    const Vec3d tangent = circle.normal.cross(q * inv_rho);
+    // across = p x tangent / |p|, unit after dividing by its norm: one
+    // square root where normalising p and then `across` took two.
+    const Vec3d across = p.cross(tangent);
+    const double across2 = across.squaredNorm();
+    if (!(across2 > 0.25 * p.squaredNorm())) continue;  // the tube runs within 30 deg of the ray here: no clean silhouette
+    const double e = (p - nearest).dot(across) / std::sqrt(across2);
     const double ang = detail::fast_atan2(q.dot(t2), q.dot(t1)) + kPi<double>;
     const int k = std::min(kSectors - 1, int(ang / (2 * kPi<double>) * kSectors));
     sum[k] += e;

@@ -50,12 +50,17 @@ inline RingStatistics scale_counts(RingStatistics s, double scale) {
 inline void cluster_boxes(const OrganizedView& view, const GridClusters& clusters, ClusterModelsWorkspace* ws) {
   ws->box_lo.assign(clusters.size(), Vec3f::Constant(std::numeric_limits<float>::infinity()));
   ws->box_hi.assign(clusters.size(), Vec3f::Constant(-std::numeric_limits<float>::infinity()));
+  const float* data = view.raw(0);
+  const std::size_t stride = view.stride();
   for (std::size_t k = 0; k < clusters.size(); ++k) {
+    Vec3f lo = ws->box_lo[k], hi = ws->box_hi[k];  // in registers: the stores would alias the view
     for (std::uint32_t i : clusters.cluster(k)) {
-      const Vec3f p = view.point(i);
-      ws->box_lo[k] = ws->box_lo[k].cwiseMin(p);
-      ws->box_hi[k] = ws->box_hi[k].cwiseMax(p);
+      const Vec3f p = Eigen::Map<const Vec3f>(data + std::size_t(i) * stride);
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
     }
+    ws->box_lo[k] = lo;
+    ws->box_hi[k] = hi;
   }
 }
 
@@ -729,8 +734,14 @@ inline void cluster_model(const OrganizedView& view, const ClusterModelOptions& 
 inline void cluster_models_fit(const OrganizedView& view, const ClusterModelOptions& options,
                                ClusterModelsWorkspace* ws, ClusterModelsResult* out) {
   ws->width = std::size_t(view.width());
-  ws->removed.assign(view.size(), 0);
-  for (std::size_t i = 0; i < view.size(); ++i) ws->removed[i] = view.is_valid(i) && !ws->mask[i];
+  ws->removed.resize(view.size());
+  {  // locals only, as in cluster_models_planes: byte stores may alias the view
+    std::uint8_t* removed = ws->removed.data();
+    const std::uint8_t* mask = ws->mask.data();
+    const float* p = view.raw(0);
+    const std::size_t size = view.size(), stride = view.stride();
+    for (std::size_t i = 0; i < size; ++i, p += stride) removed[i] = !mask[i] && OrganizedView::is_valid_xyz(p);
+  }
   grid_clusters(view, options.clustering, ws->mask, &out->clusters);
   out->models.assign(out->clusters.size(), ClusterModel{});
   out->valves.clear();
