@@ -53,7 +53,10 @@ inline void cluster_boxes(const OrganizedView& view, const GridClusters& cluster
   const float* data = view.raw(0);
   const std::size_t stride = view.stride();
   for (std::size_t k = 0; k < clusters.size(); ++k) {
-    Vec3f lo = ws->box_lo[k], hi = ws->box_hi[k];  // in registers: the stores would alias the view
+    // Locals, not ws->box_*[k] per point (0.12-0.28 -> 0.04-0.09 ms a plant
+    // wall); the raw pointer spares view.point's reload of the view's data
+    // pointer and stride per point (up to a fifth more, measured).
+    Vec3f lo = ws->box_lo[k], hi = ws->box_hi[k];
     for (std::uint32_t i : clusters.cluster(k)) {
       const Vec3f p = Eigen::Map<const Vec3f>(data + std::size_t(i) * stride);
       lo = lo.cwiseMin(p);
