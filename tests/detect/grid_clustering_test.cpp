@@ -1,6 +1,9 @@
 #include "cpatch/detect/grid_clustering.hpp"
 
 #include <algorithm>
+#include <limits>
+#include <map>
+#include <random>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -169,6 +172,108 @@ TEST(GridClusters, ResultBuffersAreReused) {
   EXPECT_EQ(c.labels.data(), labels);
   EXPECT_EQ(c.indices.data(), indices);
   EXPECT_EQ(c.size(), 3u);
+}
+
+// The clusters of a plain flood fill over the same links: a pixel is
+// linked to each earlier neighbour (left, up, and with 8-connectivity the
+// two upper diagonals) within the threshold at its own depth. Labels by
+// decreasing size, ties by first pixel; -1 off every cluster.
+std::vector<std::int32_t> flood_fill_labels(const OrganizedView& view, const std::vector<std::uint8_t>& mask,
+                                            const GridClusteringOptions& o) {
+  const int w = view.width(), h = view.height();
+  const std::size_t n = view.size();
+  auto usable = [&](std::size_t i) { return (mask.empty() || mask[i]) && view.is_valid(i); };
+  std::vector<std::vector<std::size_t>> links(n);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const std::size_t i = view.index(u, v);
+      if (!usable(i)) continue;
+      const float step = o.max_step(view.point(i).z());
+      auto link = [&](int du, int dv) {
+        const int uu = u + du, vv = v + dv;
+        if (!view.contains(uu, vv)) return;
+        const std::size_t j = view.index(uu, vv);
+        if (usable(j) && (view.point(i) - view.point(j)).squaredNorm() <= step * step) {
+          links[i].push_back(j);
+          links[j].push_back(i);
+        }
+      };
+      link(-1, 0);
+      link(0, -1);
+      if (o.connectivity == 8) {
+        link(-1, -1);
+        link(1, -1);
+      }
+    }
+  }
+  std::vector<std::int32_t> component(n, -1);
+  std::vector<std::vector<std::size_t>> members;
+  for (std::size_t s = 0; s < n; ++s) {
+    if (!usable(s) || component[s] >= 0) continue;
+    const std::int32_t id = std::int32_t(members.size());
+    members.emplace_back(1, s);
+    component[s] = id;
+    for (std::size_t k = 0; k < members.back().size(); ++k) {
+      for (std::size_t j : links[members.back()[k]]) {
+        if (component[j] < 0) {
+          component[j] = id;
+          members.back().push_back(j);
+        }
+      }
+    }
+  }
+  std::vector<std::size_t> order;  // components in order of first pixel, then by size
+  for (std::size_t k = 0; k < members.size(); ++k) {
+    const std::size_t size = members[k].size();
+    if (size >= o.min_size && (o.max_size == 0 || size <= o.max_size)) order.push_back(k);
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return members[a].size() > members[b].size(); });
+  std::vector<std::int32_t> labels(n, -1);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    for (std::size_t i : members[order[k]]) labels[i] = std::int32_t(k);
+  }
+  return labels;
+}
+
+// Random grids against the flood fill: widths that are not a multiple of
+// the mask's 8-pixel skip, masks with long empty runs and single pixels,
+// invalid points, depth jumps, a stride of 4 floats, both connectivities.
+TEST(GridClusters, EqualsAFloodFill) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> unit(0.f, 1.f);
+  for (int trial = 0; trial < 24; ++trial) {
+    const int w = 8 + int(rng() % 60), h = 2 + int(rng() % 30);
+    std::vector<float> xyz(std::size_t(w) * std::size_t(h) * 4, 0.f);
+    std::vector<std::uint8_t> mask(std::size_t(w) * std::size_t(h), 1);
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        const std::size_t i = std::size_t(v) * std::size_t(w) + std::size_t(u);
+        float* p = &xyz[4 * i];
+        // Depth in steps of a few centimetres (near the 1 cm + 1 cm/m^2 threshold), with NaN holes.
+        const float z = 1.0f + 0.03f * float(int(unit(rng) * 3)) + 0.002f * float(u % 5);
+        p[0] = 0.002f * float(u);
+        p[1] = 0.002f * float(v);
+        p[2] = unit(rng) < 0.05f ? std::numeric_limits<float>::quiet_NaN() : z;
+        // Runs of masked-out pixels (some longer than 8) and isolated ones.
+        if ((u / 11 + v) % 3 == 0 || unit(rng) < 0.1f) mask[i] = 0;
+      }
+    }
+    const OrganizedView view = OrganizedView::from_xyz(xyz.data(), w, h, 4);
+    for (int connectivity : {4, 8}) {
+      for (bool masked : {false, true}) {
+        GridClusteringOptions o;
+        o.min_size = 1 + rng() % 3;
+        o.connectivity = connectivity;
+        const std::vector<std::uint8_t> m = masked ? mask : std::vector<std::uint8_t>{};
+        const GridClusters c = grid_clusters(view, o, m);
+        ASSERT_TRUE(c.ok()) << c.message;
+        ASSERT_EQ(c.labels, flood_fill_labels(view, m, o))
+            << "trial " << trial << " " << w << "x" << h << " connectivity " << connectivity << " masked " << masked;
+        ASSERT_GT(c.size(), 1u) << "trial " << trial;
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -58,9 +58,12 @@ enum class SeedPlacement : int {
 };
 
 /// ValveGraspPipeline with the valve task's settings: the palm goes on the
-/// front of the ring's tube under each patch (GraspOrigin::kTubeFront), and
-/// Step 14 measures the radius at the tube's axis under the chosen patch
-/// (RadiusDistance::kTubeAxis).
+/// front of the detected ring's tube at each patch's angle around the axis
+/// (GraspOrigin::kRingFront), and Step 14 measures the radius at the tube's
+/// axis under the chosen patch (RadiusDistance::kTubeAxis). On the plant-wall
+/// experiment the ring front gave 38/50 standard and 38/50 strict grasps,
+/// the tube under the patch (kTubeFront) 36 and 36, the patch centre 37 and
+/// 34.
 inline ValveGraspPipeline valve_task_pipeline() {
   ValveGraspPipeline p;
   p.stage<GraspFrameStage>().options.origin = GraspOrigin::kRingFront;
