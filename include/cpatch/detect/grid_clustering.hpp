@@ -128,6 +128,17 @@ inline bool grid_linked(const float* p, const float* q, float step2) {
   return dx * dx + dy * dy + dz * dz <= step2;  // false for NaN
 }
 
+/// Whether labels i to i + 3 exist and are all -1 (no point, or masked out):
+/// most of a plant wall's pixels after plane removal, in long runs, which
+/// the passes after link_grid skip four at a time.
+inline bool four_unclustered(const std::int32_t* labels, std::size_t i, std::size_t n) {
+  if (i + 4 > n) return false;
+  std::uint64_t a, b;
+  std::memcpy(&a, labels + i, sizeof a);
+  std::memcpy(&b, labels + i + 2, sizeof b);
+  return (a & b) == ~std::uint64_t(0);
+}
+
 /// Union-find pass: parent[i] = -1 for pixels that are invalid or masked out.
 /// The trees' roots are their component's smallest index.
 ///
@@ -218,6 +229,10 @@ inline void grid_clusters(const OrganizedView& view, const GridClusteringOptions
   // resolves every pixel (a non-root's root lies before it and is final).
   std::vector<std::uint32_t> sizes;  // per root, in order of first pixel
   for (std::size_t i = 0; i < n; ++i) {
+    if (detail::four_unclustered(parent, i, n)) {  // ahead of i, -1 is the only negative value
+      i += 3;
+      continue;
+    }
     if (parent[i] < 0) continue;
     if (parent[i] == std::int32_t(i)) {
       parent[i] = -2 - std::int32_t(sizes.size());  // encode the slot of a root
@@ -245,11 +260,12 @@ inline void grid_clusters(const OrganizedView& view, const GridClusteringOptions
   out->indices.resize(out->offsets.back());
   std::vector<std::uint32_t> fill(out->offsets.begin(), out->offsets.end() - 1);
   for (std::size_t i = 0; i < n; ++i) {
-    const std::int32_t slot_code = parent[i];
-    if (slot_code >= -1) {
-      parent[i] = -1;
+    if (detail::four_unclustered(parent, i, n)) {
+      i += 3;
       continue;
     }
+    const std::int32_t slot_code = parent[i];
+    if (slot_code == -1) continue;
     const std::int32_t k = number[std::size_t(-2 - slot_code)];
     parent[i] = k;
     if (k >= 0) out->indices[fill[std::size_t(k)]++] = static_cast<std::uint32_t>(i);
