@@ -154,8 +154,8 @@ BENCHMARK(BM_MethodI_Planes)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 /// Method I steps 2-4 alone (clustering, ring RANSAC + circle/torus fit and
 /// validation, and with other_models:1 the plane, sphere and cylinder models
-/// of the clusters without a ring) on the plane-free masks, computed
-/// beforehand. other_models:0 is what the valve task runs
+/// of the clusters without a ring) on step 1's products (the plane-free
+/// mask and the removed planes' pixels), computed beforehand. other_models:0 is what the valve task runs
 /// (valve_detection_options).
 void BM_MethodI_ClusteringAndCircleFit(benchmark::State& state) {
   const auto& frames = state.range(0) ? plant_frames() : experiment_frames();
@@ -163,15 +163,17 @@ void BM_MethodI_ClusteringAndCircleFit(benchmark::State& state) {
   o.fit_other_models = state.range(1) != 0;
   ClusterModelsWorkspace ws;
   ClusterModelsResult out;
-  std::vector<std::vector<std::uint8_t>> masks;
+  std::vector<std::vector<std::uint8_t>> masks, removed;
   for (const auto& f : frames) {
     detail::cluster_models_planes(OrganizedView::of(f), o, &ws, &out);
     masks.push_back(ws.mask);
+    removed.push_back(ws.removed);
   }
   std::size_t k = 0;
   for (auto _ : state) {
     const std::size_t i = k++ % frames.size();
-    std::copy(masks[i].begin(), masks[i].end(), ws.mask.begin());  // 300 kB: about 10 us
+    std::copy(masks[i].begin(), masks[i].end(), ws.mask.begin());  // 300 kB each: about 10 us
+    std::copy(removed[i].begin(), removed[i].end(), ws.removed.begin());
     detail::cluster_models_fit(OrganizedView::of(frames[i]), o, &ws, &out);
     benchmark::DoNotOptimize(out);
   }

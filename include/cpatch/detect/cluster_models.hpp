@@ -293,7 +293,9 @@ struct RingCandidate {
 /// Buffers reused across frames.
 struct ClusterModelsWorkspace {
   std::vector<RingCandidate>* candidates = nullptr;  ///< when set, receives the ring candidates (see RingCandidate)
-  std::vector<std::uint8_t> mask, removed, claimed, flags;
+  std::vector<std::uint8_t> mask;     ///< step 1's product: valid pixels off every removed plane
+  std::vector<std::uint8_t> removed;  ///< step 1's product: the pixels of removed planes
+  std::vector<std::uint8_t> claimed, flags;
   std::size_t width = 0;
   std::vector<Vec3f> points, subset, normals, fit, expanded;
   std::vector<Vec3f> around;             ///< the search for a larger ring: the layer points around a valve just found ...
@@ -402,7 +404,8 @@ void claim_pixels(const OrganizedView& view, const DominantPlaneOptions& po, flo
   }
 }
 
-/// Step 1: removes up to max_planes dominant planes from `mask`. Only
+/// Step 1: removes up to max_planes dominant planes from `mask` and marks
+/// each pixel it removes in ws->removed (all zeros on entry). Only
 /// background planes go: a plane with more than a tenth of its inlier count
 /// of points clearly behind it (the front plane of a large ring seen close
 /// up, with the wall behind) is kept for the clusters and only excluded from
@@ -478,6 +481,7 @@ inline void remove_planes(const OrganizedView& view, const ClusterModelOptions& 
   const int w = view.width(), h = view.height(), half = o.plane_keep_window;
   const std::uint8_t* claim = ws->plane_claim.data();
   std::uint8_t* out = mask->data();
+  std::uint8_t* removed = ws->removed.data();
   const std::size_t size = view.size();
   for (std::size_t i = 0; i < size; ++i) {
     const std::uint8_t a = action[claim[i]];
@@ -514,6 +518,7 @@ inline void remove_planes(const OrganizedView& view, const ClusterModelOptions& 
       if (double(front) > o.plane_keep_fraction * double(seen)) continue;
     }
     out[i] = 0;
+    removed[i] = 1;
   }
 }
 

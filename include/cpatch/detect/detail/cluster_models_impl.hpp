@@ -662,7 +662,8 @@ inline ClusterModel fit_other_models(const OrganizedView& view, const ClusterMod
 
 
 /// Method I's first part: checks, the valid mask and step 1 (planes out of
-/// ws->mask). False with out->status set when the frame cannot be used.
+/// ws->mask, into ws->removed). False with out->status set when the frame
+/// cannot be used.
 inline bool cluster_models_planes(const OrganizedView& view, const ClusterModelOptions& options,
                                   ClusterModelsWorkspace* ws, ClusterModelsResult* out) {
   out->status = DetectStatus::kOk;
@@ -693,6 +694,7 @@ inline bool cluster_models_planes(const OrganizedView& view, const ClusterModelO
     valid += mask[i];
   }
   if (valid == 0) return fail(DetectStatus::kNoValidPoints, "the cloud has no valid points");
+  ws->removed.assign(size, 0);
   remove_planes(view, options, valid, &ws->mask, &out->planes, ws);
   return true;
 }
@@ -732,19 +734,12 @@ inline void cluster_model(const OrganizedView& view, const ClusterModelOptions& 
   }
 }
 
-/// Method I's second part, on the plane-free ws->mask: steps 2-4
-/// (clusters, rings, other models).
+/// Method I's second part, on step 1's ws->mask and ws->removed (the
+/// products of cluster_models_planes on this view): steps 2-4 (clusters,
+/// rings, other models).
 inline void cluster_models_fit(const OrganizedView& view, const ClusterModelOptions& options,
                                ClusterModelsWorkspace* ws, ClusterModelsResult* out) {
   ws->width = std::size_t(view.width());
-  ws->removed.resize(view.size());
-  {  // locals only, as in cluster_models_planes: byte stores may alias the view
-    std::uint8_t* removed = ws->removed.data();
-    const std::uint8_t* mask = ws->mask.data();
-    const float* p = view.raw(0);
-    const std::size_t size = view.size(), stride = view.stride();
-    for (std::size_t i = 0; i < size; ++i, p += stride) removed[i] = !mask[i] && OrganizedView::is_valid_xyz(p);
-  }
   grid_clusters(view, options.clustering, ws->mask, &out->clusters);
   out->models.assign(out->clusters.size(), ClusterModel{});
   out->valves.clear();
