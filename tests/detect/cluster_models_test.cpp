@@ -309,22 +309,35 @@ TEST(ClusterModels, BadInput) {
 namespace cpatch {
 namespace {
 
-TEST(RingValidation, FastAtan2MatchesStd) {
-  // The sector angle of the ring tests: within 1e-5 rad everywhere,
-  // including the axes, the octant borders and the origin.
-  double worst = 0;
-  for (int i = 0; i < 3600; ++i) {
-    const double a = -kPi<double> + 2 * kPi<double> * i / 3600.0;
+// The sectors of the ring tests (10 degrees) and of the tube radius (30
+// degrees): floor((atan2 + pi) / width) at every angle off a boundary, at
+// tiny and large radii; never outside [0, 4 x PerQuadrant).
+template <int PerQuadrant>
+void expect_sectors_of_atan2() {
+  const double width = 2 * kPi<double> / (4 * PerQuadrant);
+  int checked = 0;
+  for (int i = 0; i < 7200; ++i) {
+    const double a = -kPi<double> + 2 * kPi<double> * (i + 0.5) / 7200.0;  // never on a 10 degree boundary
     for (double r : {1e-6, 0.3, 250.0}) {
       const double y = r * std::sin(a), x = r * std::cos(a);
-      worst = std::max(worst, std::abs(detail::fast_atan2(y, x) - std::atan2(y, x)));
+      const int want = int(std::floor((std::atan2(y, x) + kPi<double>) / width));
+      ASSERT_EQ(detail::angle_sector<PerQuadrant>(y, x), want) << "angle " << a << " radius " << r;
+      ++checked;
     }
   }
-  EXPECT_LT(worst, 1e-5);
-  for (const auto& [y, x] : std::vector<std::pair<double, double>>{{0, 1}, {1, 0}, {0, -1}, {-1, 0}, {1, 1}, {-1, -1}}) {
-    EXPECT_NEAR(detail::fast_atan2(y, x), std::atan2(y, x), 1e-5) << y << " " << x;
-  }
-  EXPECT_EQ(detail::fast_atan2(0, 0), 0.0);
+  EXPECT_EQ(checked, 3 * 7200);
+  // On the axes (quadrant boundaries) either neighbouring sector will do.
+  auto near = [](int got, int upper) { return got == upper || got == upper - 1; };
+  EXPECT_TRUE(near(detail::angle_sector<PerQuadrant>(0, 1), 2 * PerQuadrant));       // 0 degrees
+  EXPECT_TRUE(near(detail::angle_sector<PerQuadrant>(1, 0), 3 * PerQuadrant));       // 90
+  EXPECT_TRUE(near(detail::angle_sector<PerQuadrant>(-1, 0), PerQuadrant));          // -90
+  EXPECT_EQ(detail::angle_sector<PerQuadrant>(0, -1), 4 * PerQuadrant - 1);          // 180: the last sector
+  EXPECT_EQ(detail::angle_sector<PerQuadrant>(0, 0), 2 * PerQuadrant);               // the origin: as atan2(0, 0) = 0
+}
+
+TEST(RingValidation, AngleSectorsAreThoseOfAtan2) {
+  expect_sectors_of_atan2<9>();
+  expect_sectors_of_atan2<3>();
 }
 
 }  // namespace

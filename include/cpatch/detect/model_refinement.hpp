@@ -108,19 +108,28 @@ struct RefinementReport {
 
 namespace detail {
 
-/// atan2(y, x) in [-pi, pi] to within 1e-5 rad (octant reduction and a
-/// minimax polynomial): the 10 degree sectors of the ring tests need far
-/// less, and std::atan2 was a tenth of Method I's time (ring_statistics,
-/// lateral_tube_radius).
-inline double fast_atan2(double y, double x) {
+/// The sector of atan2(y, x) among 4 x PerQuadrant equal sectors counted
+/// from -180 degrees, floor((atan2(y, x) + pi) / width), from comparisons
+/// with the tangents of the sector boundaries: no division and no
+/// polynomial, and the same partition as the angle (quadrant boundaries
+/// are sector boundaries). PerQuadrant is 3 (30 degree sectors) or 9 (10
+/// degrees). std::atan2 was a tenth of Method I's time (ring_statistics,
+/// lateral_tube_radius); a polynomial atan2 with its division cost about
+/// 0.2 ms a plant-wall frame more than these comparisons.
+template <int PerQuadrant>
+inline int angle_sector(double y, double x) {
+  static_assert(PerQuadrant == 3 || PerQuadrant == 9, "sectors of 30 or 10 degrees");
+  // tan(10 k degrees), k = 1..8; the 30 degree sectors use k = 3 and 6.
+  constexpr double kTan10[8] = {0.17632698070846498, 0.36397023426620234, 0.57735026918962573, 0.83909963117728001,
+                                1.19175359259421, 1.7320508075688767, 2.7474774194546216, 5.6712818196177066};
+  constexpr int kStep = 9 / PerQuadrant;
   const double ax = std::abs(x), ay = std::abs(y);
-  const double hi = std::max(ax, ay), lo = std::min(ax, ay);
-  if (hi == 0) return 0.0;
-  const double t = lo / hi, t2 = t * t;
-  double r = t * (0.99997726 + t2 * (-0.33262347 + t2 * (0.19354346 + t2 * (-0.11643287 + t2 * (0.05265332 + t2 * -0.01172120)))));
-  if (ay > ax) r = 0.5 * kPi<double> - r;
-  if (x < 0) r = kPi<double> - r;
-  return y < 0 ? -r : r;
+  int within = 0;  // sectors of the quadrant below the angle from the x axis
+  for (int k = kStep - 1; k < 8; k += kStep) within += ay > kTan10[k] * ax ? 1 : 0;
+  // Quadrants from -180 degrees: (x < 0, y < 0), (x >= 0, y < 0), (x >= 0, y >= 0), (x < 0, y >= 0);
+  // the second and fourth count their sectors from the y axis.
+  if (y < 0) return x < 0 ? within : 2 * PerQuadrant - 1 - within;
+  return x < 0 ? 4 * PerQuadrant - 1 - within : 2 * PerQuadrant + within;
 }
 
 /// Two unit vectors completing n to an orthonormal basis.
@@ -471,8 +480,7 @@ inline double lateral_tube_radius(Span<const Vec3f> points, const Circle3d& circ
     const double across2 = across.squaredNorm();
     if (!(across2 > 0.25 * p.squaredNorm())) continue;  // the tube runs within 30 deg of the ray here: no clean silhouette
     const double e = (p - nearest).dot(across) / std::sqrt(across2);
-    const double ang = detail::fast_atan2(q.dot(t2), q.dot(t1)) + kPi<double>;
-    const int k = std::min(kSectors - 1, int(ang / (2 * kPi<double>) * kSectors));
+    const int k = detail::angle_sector<kSectors / 4>(q.dot(t2), q.dot(t1));
     sum[k] += e;
     sum2[k] += e * e;
     count[k] += 1;

@@ -123,8 +123,7 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
     if (std::abs(e) <= tol_i) {
       ++s.slab_points;
       ++s.ring_points;
-      const double ang = detail::fast_atan2(q.dot(t2), q.dot(t1));
-      sectors[std::min<std::size_t>(35, std::size_t((ang + kPi<double>) / (2 * kPi<double>) * 36.0))]++;
+      sectors[std::size_t(detail::angle_sector<9>(q.dot(t2), q.dot(t1)))]++;
       if (is_ring) is_ring[i] = 1;
     } else {
       s.slab_points += in_layer && rho >= hole ? 1 : 0;
