@@ -340,5 +340,40 @@ TEST(RingValidation, AngleSectorsAreThoseOfAtan2) {
   expect_sectors_of_atan2<3>();
 }
 
+// RANSAC's ring circle divides the residual along the viewing ray by the
+// depth tolerance and across it by the lateral one; its inlier test (squares,
+// one root) agrees with its distance.
+TEST(ClusterModels, RayCircleDistanceSplitsAlongAndAcrossTheRay) {
+  const Circle3d c{Vec3d(0, 0, 2), Vec3d(0, 0, -1), 0.1};
+  const Vec3d nearest(0.1, 0, 2), ray = nearest.normalized();
+  const Vec3d lateral = Vec3d::UnitY().cross(ray).normalized();  // in the x-z plane, across the ray
+  const double delta = 0.01, tl = 0.02, ta = 0.08;
+  std::vector<Vec3f> pts{(nearest + delta * ray).cast<float>(), (nearest + delta * lateral).cast<float>()};
+  detail::SplitMix64 rng(5);
+  for (int i = 0; i < 2000; ++i) {
+    const double ang = 2 * kPi<double> * rng.uniform(), off = 0.12 * rng.uniform();
+    const Vec3d dir(std::cos(ang), std::sin(ang), 0);
+    pts.push_back((c.centre + c.radius * dir + off * Vec3d(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5))
+                      .cast<float>());
+  }
+  detail::RayCircleModel m;
+  m.points = pts;
+  m.inv_lateral2 = 1.0 / (tl * tl);
+  m.inv_axial2 = 1.0 / (ta * ta);
+  EXPECT_NEAR(m.distance(c, 0), delta / ta, 1e-5);
+  EXPECT_NEAR(m.distance(c, 1), delta / tl, 1e-5);
+  for (const double t : {0.6, 1.0, 1.7}) {
+    int inliers = 0;
+    for (std::size_t i = 2; i < pts.size(); ++i) {
+      const double d = m.distance(c, i);
+      if (std::abs(d - t) < 1e-9) continue;  // on the threshold: rounding may go either way
+      ASSERT_EQ(m.inlier(c, i, t), d <= t) << "point " << i << " distance " << d << " threshold " << t;
+      inliers += d <= t ? 1 : 0;
+    }
+    EXPECT_GT(inliers, 100) << t;  // both sides of the threshold were tested
+    EXPECT_LT(inliers, 1900) << t;
+  }
+}
+
 }  // namespace
 }  // namespace cpatch

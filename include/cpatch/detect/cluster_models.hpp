@@ -241,16 +241,22 @@ struct RayCircleModel : PointModelBase {
     return circle_through(p(s[0]), p(s[1]), p(s[2]), out) && out->radius >= min_radius && out->radius <= max_radius &&
            (!enclose || (out->centre - enclosed).norm() < out->radius);
   }
-  double distance(const Shape& c, std::size_t i) const {
+  double distance(const Shape& c, std::size_t i) const { return std::sqrt(squared_distance(c, i)); }
+  /// RANSAC's test (ransac.hpp): one square root per point, where the
+  /// distance takes three.
+  bool inlier(const Shape& c, std::size_t i, double threshold) const {
+    return squared_distance(c, i) <= threshold * threshold;
+  }
+  double squared_distance(const Shape& c, std::size_t i) const {
     const Vec3d x = p(i);
     const Vec3d d = x - c.centre;
     const Vec3d q = d - c.normal.dot(d) * c.normal;
     const double rho = q.norm();
     const Vec3d e = rho > 0 ? Vec3d(d - (c.radius / rho) * q) : d;
-    const double range = x.norm();
-    const double along = range > 0 ? e.dot(x) / range : 0.0;
-    const double across2 = std::max(0.0, e.squaredNorm() - along * along);
-    return std::sqrt(across2 * inv_lateral2 + along * along * inv_axial2);
+    const double range2 = x.squaredNorm(), ex = e.dot(x);
+    const double along2 = range2 > 0 ? ex * ex / range2 : 0.0;  // the residual along the ray, squared
+    const double across2 = std::max(0.0, e.squaredNorm() - along2);
+    return across2 * inv_lateral2 + along2 * inv_axial2;
   }
 };
 

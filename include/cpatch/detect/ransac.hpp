@@ -12,6 +12,10 @@
 ///     bool hypothesis(const std::uint32_t* sample, Shape*) const;  // false: degenerate
 ///     double distance(const Shape&, std::size_t i) const;  // point i to the shape [m]
 ///
+/// and optionally `bool inlier(const Shape&, std::size_t i, double
+/// threshold) const`, the test distance <= threshold done more cheaply (a
+/// model whose distance ends in a square root compares squares).
+///
 /// Speed: each hypothesis first meets a T(d, d) pretest (Chum and Matas):
 /// `pretest_points` random points, of which at least `pretest_min_fraction`
 /// must be inliers, before it is scored on a fixed random subset of
@@ -24,6 +28,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "cpatch/cloud/detail/random.hpp"
@@ -70,6 +76,27 @@ inline const char* to_string(RansacStatus s) {
   }
   return "unknown";
 }
+
+namespace detail {
+
+template <typename Model, typename = void>
+struct has_inlier_test : std::false_type {};
+template <typename Model>
+struct has_inlier_test<Model, std::void_t<decltype(std::declval<const Model&>().inlier(
+                                  std::declval<const typename Model::Shape&>(), std::size_t(0), 0.0))>>
+    : std::true_type {};
+
+/// Whether point i of `model` lies within `threshold` of `shape`.
+template <typename Model>
+bool is_inlier(const Model& model, const typename Model::Shape& shape, std::size_t i, double threshold) {
+  if constexpr (has_inlier_test<Model>::value) {
+    return model.inlier(shape, i, threshold);
+  } else {
+    return model.distance(shape, i) <= threshold;
+  }
+}
+
+}  // namespace detail
 
 template <typename Shape>
 struct RansacResult {
@@ -131,11 +158,11 @@ RansacResult<typename Model::Shape> ransac(const Model& model, const RansacOptio
     if (!model.hypothesis(sample, &h)) continue;
     if (o.pretest_points > 0) {
       int hits = 0;
-      for (int k = 0; k < o.pretest_points; ++k) hits += model.distance(h, rng.below(n32)) <= o.threshold ? 1 : 0;
+      for (int k = 0; k < o.pretest_points; ++k) hits += detail::is_inlier(model, h, rng.below(n32), o.threshold) ? 1 : 0;
       if (hits < pretest_need) continue;
     }
     std::size_t c = 0;
-    for (std::uint32_t i : score) c += model.distance(h, i) <= o.threshold ? 1 : 0;
+    for (std::uint32_t i : score) c += detail::is_inlier(model, h, i, o.threshold) ? 1 : 0;
     if (c <= r.score_inliers) continue;
     r.score_inliers = c;
     r.shape = h;
@@ -153,7 +180,7 @@ void ransac_inliers(const Model& model, const typename Model::Shape& shape, doub
                     std::vector<std::uint32_t>* out) {
   out->clear();
   for (std::size_t i = 0; i < model.size(); ++i) {
-    if (model.distance(shape, i) <= threshold) out->push_back(static_cast<std::uint32_t>(i));
+    if (detail::is_inlier(model, shape, i, threshold)) out->push_back(static_cast<std::uint32_t>(i));
   }
 }
 
