@@ -142,7 +142,7 @@ inline bool polish_ring(Span<const Vec3f> pts, ClusterModelOptions o, double z, 
 /// a removed plane: the leftovers of a noisy plane are sparse pixels among
 /// plane pixels, a real ring is a dense band touching the wall only at its edges.
 inline double plane_contact(const ClusterModelsWorkspace& ws) {
-  const std::size_t w = ws.width, n = ws.mask.size();
+  const std::size_t w = ws.width, n = ws.removed.size();
   std::size_t ring = 0, touching = 0;
   for (std::size_t k = 0; k < ws.expanded.size(); ++k) {
     if (ws.flags[k] != 1) continue;
