@@ -155,8 +155,8 @@ BENCHMARK(BM_MethodI_Planes)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 /// Method I steps 2-4 alone (clustering, ring RANSAC + circle/torus fit and
 /// validation, and with other_models:1 the plane, sphere and cylinder models
 /// of the clusters without a ring) on step 1's products (the plane-free
-/// mask and the removed planes' pixels), computed beforehand. other_models:0 is what the valve task runs
-/// (valve_detection_options).
+/// mask and the removed planes' pixels), computed beforehand. other_models:0
+/// is what the valve task runs (valve_detection_options).
 void BM_MethodI_ClusteringAndCircleFit(benchmark::State& state) {
   const auto& frames = state.range(0) ? plant_frames() : experiment_frames();
   ClusterModelOptions o;
