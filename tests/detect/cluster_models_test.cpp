@@ -122,6 +122,31 @@ TEST(ClusterModels, FarValveIsFound) {
   }
 }
 
+// Plant-wall experiment views where the wheel shares one cluster with its
+// pipe (through the harsh depth noise at 2.5-2.9 m): the global searches'
+// circles run along the pipe, and only the searches local to a ball find
+// the wheel. The views are checked to be such cases (missed without the
+// local searches), so the test cannot pass on views any search finds.
+TEST(ClusterModels, AWheelInOneClusterWithItsPipeIsFoundLocally) {
+  ClusterModelOptions global_only;
+  global_only.local_searches = 0;
+  for (int view : {22, 24, 31}) {
+    const testing::ValveFrame f = testing::experiment_frame(view, sim::ExperimentScenes::kPlantWall);
+    ASSERT_TRUE(f.ok) << f.message;
+    testing::ValveScore without, with;
+    testing::score_valves(f, detect_cluster_models(OrganizedView::of(f.cloud), global_only), &without);
+    const ClusterModelsResult r = detect_cluster_models(OrganizedView::of(f.cloud));
+    ASSERT_TRUE(r.ok()) << r.message;
+    testing::score_valves(f, r, &with);
+    EXPECT_EQ(without.found, 0u) << "view " << view << " is no longer a case for the local searches";
+    EXPECT_EQ(with.found, 1u) << "view " << view;
+    EXPECT_EQ(with.false_detections, 0u) << "view " << view;
+    // Measured: centre errors 21, 13 and 12 mm (the harsh noise is 2.7-4.8
+    // cm per point at these depths).
+    for (double e : with.centre_error_m) EXPECT_LT(e, 0.03) << "view " << view;
+  }
+}
+
 // Valve-sized spheres and boxes on a wall: round, but no hole to see the
 // wall through (the see-through test rejects them before any fit).
 TEST(ClusterModels, SpheresAndBoxesAreNotValves) {
@@ -238,6 +263,12 @@ TEST(ClusterModels, NewOptionsAreValidated) {
   expect_refused("whole_ring_coverage", [](ClusterModelOptions& o) { o.whole_ring_coverage = 1.5; });
   expect_refused("whole_ring_coverage", [](ClusterModelOptions& o) { o.whole_ring_coverage = -0.1; });
   expect_refused("whole_ring_coverage", [](ClusterModelOptions& o) { o.whole_ring_coverage = std::nan(""); });
+  expect_refused("local_searches", [](ClusterModelOptions& o) { o.local_searches = -1; });
+  expect_refused("local_searches", [](ClusterModelOptions& o) { o.local_searches = 65; });
+  expect_refused("local_search_radius", [](ClusterModelOptions& o) { o.local_search_radius = 0; });
+  expect_refused("local_search_radius", [](ClusterModelOptions& o) { o.local_search_radius = std::nan(""); });
+  expect_refused("local_ring_coverage", [](ClusterModelOptions& o) { o.local_ring_coverage = 1.5; });
+  expect_refused("local_ring_coverage", [](ClusterModelOptions& o) { o.local_ring_coverage = std::nan(""); });
   ClusterModelOptions o;
   o.max_search_points = 0;  // all points
   std::string why;

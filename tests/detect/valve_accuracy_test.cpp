@@ -65,18 +65,18 @@ TEST(ValveAccuracy, ExperimentSetOnPlantWalls) {
   const ValveScore s = detect_and_score(
       0, 49, [](int i) { return testing::experiment_frame(i, sim::ExperimentScenes::kPlantWall); });
   EXPECT_EQ(s.valves, 50u);
-  // Measured: 39 of 50 found. The misses: the clean set's three (the thick
-  // 5.5 cm ring), seven views from 2.2-3.0 m, where the harsh noise
-  // (2.7-4.8 cm) exceeds the tube radius, and a 6.5 cm ring seen 60 deg
-  // off its axis from 1.6 m (its hole hidden behind its tube).
-  EXPECT_GE(s.found, 38u) << misses(s);
-  // Measured: 4 false detections, no duplicate: a pipe elbow seen from two
-  // viewpoints of one wall (frames 7 and 9), another elbow (13), and a
-  // 19 cm circle on the bar in front of frame 0's ring.
+  // Measured: 46 of 50 found (39 without the local ring searches). The
+  // misses: the clean set's three (the thick 5.5 cm ring whose hub and
+  // tube hide its hole), and view 9, a wheel in one cluster with its pipe
+  // that the local searches do not find either.
+  EXPECT_GE(s.found, 45u) << misses(s);
+  // Measured: 4 false detections, no duplicate: pipe elbows (views 7, 9
+  // and 13) and a 19 cm circle on the bar in front of view 0's ring.
   EXPECT_LE(s.false_detections, 5u) << misses(s);
   EXPECT_LE(s.duplicates, 1u) << misses(s);
-  // Measured medians: centre 3.4 mm, axis 0.49 deg.
-  EXPECT_LE(ValveScore::median(s.centre_error_m), 0.004);
+  // Measured medians: centre 4.0 mm (3.4 mm before the local searches
+  // added views at 2.5-2.9 m, 12-23 mm off), axis 0.56 deg.
+  EXPECT_LE(ValveScore::median(s.centre_error_m), 0.0045);
   EXPECT_LE(ValveScore::median(s.axis_error_deg), 0.7);
 }
 
