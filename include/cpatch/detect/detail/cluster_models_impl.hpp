@@ -499,39 +499,72 @@ inline bool prefer_larger_ring(const OrganizedView& view, const GridClusters& cl
   return replaced;
 }
 
+/// The random stream of ring search `attempt` in `cluster` (the local
+/// searches number theirs on from max_circles_per_cluster).
+inline std::uint64_t ring_search_seed(const ClusterModelOptions& o, std::uint32_t cluster, int attempt) {
+  return o.circle_ransac.seed + 7919u * cluster + 104729u * std::uint64_t(attempt);
+}
+
+/// The circle RANSAC of a ring search on `pts` (ring fronts at depth about
+/// z): false when it finds no circle, else the winner's inliers, indices
+/// into pts, in ws->inliers and their points in ws->fit.
+inline bool ransac_ring_front(Span<const Vec3f> pts, const ClusterModelOptions& o, double z, std::uint64_t seed,
+                              ClusterModelsWorkspace* ws) {
+  const RayCircleModel m = ring_circle_model(pts, o, z, std::max(0.0, o.min_radius - o.max_tube_radius));
+  RansacOptions ro = ring_circle_ransac(o);
+  ro.seed = seed;
+  const auto r = ransac(m, ro);
+  if (!r.ok()) return false;
+  ransac_inliers(m, r.shape, 1.0, &ws->inliers);
+  ws->fit.resize(ws->inliers.size());
+  for (std::size_t i = 0; i < ws->inliers.size(); ++i) ws->fit[i] = pts[ws->inliers[i]];
+  return true;
+}
+
+/// After a search found a valve: a larger ring around it may replace it
+/// (prefer_larger_ring), then the points the valve claimed leave the
+/// cluster's search points (ws->points, ws->grid).
+inline void settle_valve(const OrganizedView& view, const GridClusters& clusters, const ClusterModelOptions& o,
+                         double z, std::uint64_t seed, ClusterModelsWorkspace* ws,
+                         std::vector<ValveDetection>* valves) {
+  for (std::uint64_t k = 0; prefer_larger_ring(view, clusters, o, z, seed + 5 + k, k > 0, ws, valves);) ++k;
+  std::vector<std::uint8_t> drop(ws->points.size(), 0);
+  for (std::size_t i = 0; i < ws->points.size(); ++i) drop[i] = ws->claimed[ws->grid[i]];
+  keep_points(ws, drop);
+}
+
 /// One ring search on the cluster's remaining points (ws->points, ws->grid):
 /// true when it found a valve (appended to `valves`). The points it
-/// explains leave the cluster either way.
+/// explains leave the cluster either way: the claimed slab, or the RANSAC
+/// inliers.
 inline bool search_ring(const OrganizedView& view, const GridClusters& clusters, const ClusterModelOptions& o,
                         std::uint32_t cluster, int attempt, ClusterModelsWorkspace* ws,
                         std::vector<ValveDetection>* valves) {
   const double z = median_depth(ws->points);
-  const RayCircleModel m = ring_circle_model(ws->points, o, z, std::max(0.0, o.min_radius - o.max_tube_radius));
-  RansacOptions ro = ring_circle_ransac(o);
-  ro.seed = o.circle_ransac.seed + 7919u * cluster + 104729u * std::uint64_t(attempt);
-  const auto r = ransac(m, ro);
-  if (!r.ok()) {
+  const std::uint64_t seed = ring_search_seed(o, cluster, attempt);
+  if (!ransac_ring_front(ws->points, o, z, seed, ws)) {
     ws->points.clear();  // nothing circular left in this cluster
     ws->grid.clear();
     return false;
   }
-  ransac_inliers(m, r.shape, 1.0, &ws->inliers);
-  ws->fit.resize(ws->inliers.size());
-  for (std::size_t i = 0; i < ws->inliers.size(); ++i) ws->fit[i] = ws->points[ws->inliers[i]];
   RingFit ring;
-  bool valve = initial_ring(ws->fit, o, &ring) &&
-               grow_ring(view, clusters, o, cluster, z, ro.seed, ws->points, ws->point_scale, ring,
-                         [](const RingFit&, const RingStatistics&) { return true; }, ws, valves);
-  for (std::uint64_t k = 0; valve && prefer_larger_ring(view, clusters, o, z, ro.seed + 5 + k, k > 0, ws, valves);) ++k;
-  // Drop what this search explained: the claimed slab, or the RANSAC inliers.
-  std::vector<std::uint8_t> drop(ws->points.size(), 0);
-  if (valve) {
-    for (std::size_t i = 0; i < ws->points.size(); ++i) drop[i] = ws->claimed[ws->grid[i]];
-  } else {
-    for (std::uint32_t i : ws->inliers) drop[i] = 1;
+  if (initial_ring(ws->fit, o, &ring) &&
+      grow_ring(view, clusters, o, cluster, z, seed, ws->points, ws->point_scale, ring,
+                [](const RingFit&, const RingStatistics&) { return true; }, ws, valves)) {
+    settle_valve(view, clusters, o, z, seed, ws, valves);
+    return true;
   }
+  std::vector<std::uint8_t> drop(ws->points.size(), 0);
+  for (std::uint32_t i : ws->inliers) drop[i] = 1;
   keep_points(ws, drop);
-  return valve;
+  return false;
+}
+
+/// The search points of cluster k: its unclaimed points, a deterministic
+/// subset of about max_search_points of them (gather_cluster).
+inline void gather_search_points(const OrganizedView& view, const GridClusters& clusters, const ClusterModelOptions& o,
+                                 std::size_t k, ClusterModelsWorkspace* ws) {
+  gather_cluster(view, clusters, k, ws, o.max_search_points, o.circle_ransac.seed + 15485863u * k);
 }
 
 /// The ring searches local to balls of the cluster's points (see
@@ -547,44 +580,33 @@ inline void local_ring_searches(const OrganizedView& view, const GridClusters& c
   if (o.local_searches == 0 || (ws->box_hi[cluster] - ws->box_lo[cluster]).norm() <= 2.0 * o.local_search_radius) {
     return;  // the global searches saw the cluster at a wheel's scale
   }
-  gather_cluster(view, clusters, cluster, ws, o.max_search_points, o.circle_ransac.seed + 15485863u * cluster);
+  gather_search_points(view, clusters, o, cluster, ws);
   if (ws->points.empty()) return;
   const double z = median_depth(ws->points);
-  const double min_radius = std::max(0.0, o.min_radius - o.max_tube_radius);
   ws->local_seeds.clear();
   SplitMix64 rng(o.circle_ransac.seed + 6151u * cluster);
   for (int draw = 0; draw < o.local_searches && !ws->points.empty(); ++draw) {
-    const Vec3f seed = ws->points[rng.below(std::uint32_t(ws->points.size()))];
+    const Vec3f centre = ws->points[rng.below(std::uint32_t(ws->points.size()))];
     bool near = false;
-    for (const Vec3f& q : ws->local_seeds) near = near || (q - seed).squaredNorm() < spacing2;
+    for (const Vec3f& q : ws->local_seeds) near = near || (q - centre).squaredNorm() < spacing2;
     if (near) continue;
-    ws->local_seeds.push_back(seed);
+    ws->local_seeds.push_back(centre);
     ws->ball.clear();
     for (const Vec3f& p : ws->points) {
-      if ((p - seed).squaredNorm() <= rho2) ws->ball.push_back(p);
+      if ((p - centre).squaredNorm() <= rho2) ws->ball.push_back(p);
     }
     if (double(ws->ball.size()) * ws->point_scale < double(o.min_ring_points)) continue;
-    const RayCircleModel m = ring_circle_model(ws->ball, o, z, min_radius);
-    RansacOptions ro = ring_circle_ransac(o);
-    ro.seed = o.circle_ransac.seed + 7919u * cluster + 104729u * std::uint64_t(o.max_circles_per_cluster + draw);
-    const auto r = ransac(m, ro);
-    if (!r.ok()) continue;
-    ransac_inliers(m, r.shape, 1.0, &ws->inliers);
-    ws->fit.resize(ws->inliers.size());
-    for (std::size_t i = 0; i < ws->inliers.size(); ++i) ws->fit[i] = ws->ball[ws->inliers[i]];
+    const std::uint64_t seed = ring_search_seed(o, cluster, o.max_circles_per_cluster + draw);
     RingFit ring;
-    if (!initial_ring(ws->fit, o, &ring)) continue;
+    if (!ransac_ring_front(ws->ball, o, z, seed, ws) || !initial_ring(ws->fit, o, &ring)) continue;
     // A whole ring shows on the cluster's points from the first guess on;
     // the guess test (at min_coverage, not min_partial_coverage) stops most
     // pipe arcs before any fit: clustering and circle fits 9.7 -> 8.8 ms
     // on the benchmark's plant wall, and no score changed.
     const auto wanted = [&o](const RingFit&, const RingStatistics& s) { return s.coverage >= o.min_coverage; };
-    if (grow_ring(view, clusters, o, cluster, z, ro.seed, ws->points, ws->point_scale, ring, wanted, ws, valves,
+    if (grow_ring(view, clusters, o, cluster, z, seed, ws->points, ws->point_scale, ring, wanted, ws, valves,
                   RingDemands{o.min_coverage, o.local_ring_coverage})) {
-      for (std::uint64_t k = 0; prefer_larger_ring(view, clusters, o, z, ro.seed + 5 + k, k > 0, ws, valves);) ++k;
-      std::vector<std::uint8_t> drop(ws->points.size(), 0);
-      for (std::size_t i = 0; i < ws->points.size(); ++i) drop[i] = ws->claimed[ws->grid[i]];
-      keep_points(ws, drop);
+      settle_valve(view, clusters, o, z, seed, ws, valves);
     }
   }
 }
@@ -813,7 +835,7 @@ inline void cluster_models_fit(const OrganizedView& view, const ClusterModelOpti
   cluster_models_intrinsics(view, ws);
   for (std::size_t k = 0; k < out->clusters.size(); ++k) {
     const auto cluster = static_cast<std::uint32_t>(k);
-    gather_cluster(view, out->clusters, k, ws, options.max_search_points, options.circle_ransac.seed + 15485863u * k);
+    gather_search_points(view, out->clusters, options, k, ws);
     const std::size_t before = out->valves.size();
     int misses = 0;  // two searches in a row without a valve end the cluster
     for (int attempt = 0; attempt < options.max_circles_per_cluster && misses < 2 &&
