@@ -123,14 +123,15 @@ TEST(ClusterModels, FarValveIsFound) {
 }
 
 // Plant-wall experiment views where the wheel shares one cluster with its
-// pipe (through the harsh depth noise at 2.5-2.9 m): the global searches'
+// pipe (through the harsh depth noise at 2.5-2.9 m, or at 1.6 m for view
+// 9's 6.5 cm ring seen 60 degrees off its axis): the global searches'
 // circles run along the pipe, and only the searches local to a ball find
 // the wheel. The views are checked to be such cases (missed without the
 // local searches), so the test cannot pass on views any search finds.
 TEST(ClusterModels, AWheelInOneClusterWithItsPipeIsFoundLocally) {
   ClusterModelOptions global_only;
   global_only.local_searches = 0;
-  for (int view : {22, 24, 31}) {
+  for (int view : {9, 22, 24, 31}) {
     const testing::ValveFrame f = testing::experiment_frame(view, sim::ExperimentScenes::kPlantWall);
     ASSERT_TRUE(f.ok) << f.message;
     testing::ValveScore without, with;
@@ -140,9 +141,11 @@ TEST(ClusterModels, AWheelInOneClusterWithItsPipeIsFoundLocally) {
     testing::score_valves(f, r, &with);
     EXPECT_EQ(without.found, 0u) << "view " << view << " is no longer a case for the local searches";
     EXPECT_EQ(with.found, 1u) << "view " << view;
-    EXPECT_EQ(with.false_detections, 0u) << "view " << view;
-    // Measured: centre errors 21, 13 and 12 mm (the harsh noise is 2.7-4.8
-    // cm per point at these depths).
+    // View 9 has a false detection either way (a pipe elbow the global
+    // searches take); the local searches add none.
+    EXPECT_LE(with.false_detections, without.false_detections) << "view " << view;
+    // Measured: centre errors 0.8, 4.1, 9.8 and 18.3 mm (the harsh noise
+    // is 2.7-4.8 cm per point at 2.5-2.9 m).
     for (double e : with.centre_error_m) EXPECT_LT(e, 0.03) << "view " << view;
   }
 }

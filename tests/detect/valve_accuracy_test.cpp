@@ -65,17 +65,16 @@ TEST(ValveAccuracy, ExperimentSetOnPlantWalls) {
   const ValveScore s = detect_and_score(
       0, 49, [](int i) { return testing::experiment_frame(i, sim::ExperimentScenes::kPlantWall); });
   EXPECT_EQ(s.valves, 50u);
-  // Measured: 46 of 50 found (39 without the local ring searches). The
+  // Measured: 47 of 50 found (39 without the local ring searches). The
   // misses: the clean set's three (the thick 5.5 cm ring whose hub and
-  // tube hide its hole), and view 9, a wheel in one cluster with its pipe
-  // that the local searches do not find either.
-  EXPECT_GE(s.found, 45u) << misses(s);
+  // tube hide its hole).
+  EXPECT_GE(s.found, 46u) << misses(s);
   // Measured: 4 false detections, no duplicate: pipe elbows (views 7, 9
   // and 13) and a 19 cm circle on the bar in front of view 0's ring.
   EXPECT_LE(s.false_detections, 5u) << misses(s);
   EXPECT_LE(s.duplicates, 1u) << misses(s);
   // Measured medians: centre 4.0 mm (3.4 mm before the local searches
-  // added views at 2.5-2.9 m, 12-23 mm off), axis 0.56 deg.
+  // added views at 2.5-2.9 m, 4-18 mm off), axis 0.59 deg.
   EXPECT_LE(ValveScore::median(s.centre_error_m), 0.0045);
   EXPECT_LE(ValveScore::median(s.axis_error_deg), 0.7);
 }

@@ -126,19 +126,20 @@ struct ClusterModelOptions {
   /// and each failed search takes part of the wheel with it. In a cluster
   /// left without a valve whose box is wider than 2 local_search_radius,
   /// up to local_searches seed points are drawn (at random, each at least
-  /// 0.8 local_search_radius from the seeds kept); each kept seed gets a
+  /// local_search_radius from the seeds kept); each kept seed gets a
   /// circle RANSAC on the cluster's points within local_search_radius of
   /// it, and the ring grows and is tested on all the cluster's points. Its
   /// first guess must cover min_coverage there, and the completed ring
   /// local_ring_coverage: arcs of elbows and pipe bends in such a cluster
   /// pass the usual 0.65 (a first version that asked only that made 3
   /// more false detections on the 50 plant-wall experiment views).
-  /// Measured: on those views Method I finds 46 wheels, not 39; on the
+  /// Measured: on those views Method I finds 47 wheels, not 39; on the
   /// clean experiment views and plant walls 1-220 (both noises) no score
   /// changes; clustering and circle fits on the benchmark's plant wall
-  /// take 8.9 ms, not 7.7.
+  /// take 9.1 ms, not 7.7. The ball's radius matters: 0.15, 0.25 and 0.3 m
+  /// find 45, 45 and 42 wheels there (no score changes elsewhere).
   int local_searches = 24;              ///< seed draws per cluster, [0, 64]; 0 = off
-  double local_search_radius = 0.25;    ///< [m], > 0
+  double local_search_radius = 0.20;    ///< [m], > 0
   double local_ring_coverage = 0.95;    ///< [0, 1]
   std::size_t max_fit_points = 600;     ///< the torus fit uses at most this many points (>= 50)
   std::size_t max_search_points = 2000; ///< ring searches and other models see a random subset of about this many of a cluster's points (0 = all, else >= 200); the final ring test sees all
