@@ -576,13 +576,6 @@ inline void local_ring_searches(const OrganizedView& view, const GridClusters& c
                                 std::uint32_t cluster, ClusterModelsWorkspace* ws,
                                 std::vector<ValveDetection>* valves) {
   const double rho2 = o.local_search_radius * o.local_search_radius;
-  // Seeds at least one ball radius apart: on the 50 plant-wall experiment
-  // views and the nine detection sets 0.6 radius made one more false
-  // detection, 0.8 and 1.0 found the same wheels (1.0 with fewer balls:
-  // clustering and circle fits 9.3 -> 8.9 ms on the benchmark's plant
-  // wall; one wheel at 3 m came out 30 mm off its centre, not 22), 1.2
-  // found two wheels fewer.
-  const double spacing2 = rho2;
   if (o.local_searches == 0 || (ws->box_hi[cluster] - ws->box_lo[cluster]).norm() <= 2.0 * o.local_search_radius) {
     return;  // the global searches saw the cluster at a wheel's scale
   }
@@ -593,8 +586,14 @@ inline void local_ring_searches(const OrganizedView& view, const GridClusters& c
   SplitMix64 rng(o.circle_ransac.seed + 6151u * cluster);
   for (int draw = 0; draw < o.local_searches && !ws->points.empty(); ++draw) {
     const Vec3f centre = ws->points[rng.below(std::uint32_t(ws->points.size()))];
+    // Seeds at least one ball radius apart: on the 50 plant-wall experiment
+    // views and the nine detection sets 0.6 radius made one more false
+    // detection, 0.8 and 1.0 found the same wheels (1.0 with fewer balls:
+    // clustering and circle fits 9.3 -> 8.9 ms on the benchmark's plant
+    // wall; one wheel at 3 m came out 30 mm off its centre, not 22), 1.2
+    // found two wheels fewer.
     bool near = false;
-    for (const Vec3f& q : ws->local_seeds) near = near || (q - centre).squaredNorm() < spacing2;
+    for (const Vec3f& q : ws->local_seeds) near = near || (q - centre).squaredNorm() < rho2;
     if (near) continue;
     ws->local_seeds.push_back(centre);
     ws->ball.clear();
