@@ -406,6 +406,55 @@ TEST(ExperimentSet, PlantWallFramesKeepTheValvesAndTheirViewpoints) {
   EXPECT_EQ(single.frames[0].scene.parts.size(), set.frames[37].scene.parts.size());
 }
 
+// Seeds 2019 (frame 34) and 2025 (frame 18) once drew a plant-wall view
+// along the wall, a tilted axis turned away plus a 60 degree view, where the
+// valve's own pipe hid the whole ring: no returned ring pixel, a frame that
+// measures no method (seed 2021 frame 4 showed less than a quarter of it).
+// Such a frame's elevation is drawn again. Without the redraw this test
+// fails on those three frames.
+TEST(ExperimentSet, PlantWallFramesShowTheirRingOnOtherSeeds) {
+  Renderer renderer;
+  RenderResult img;
+  for (std::uint64_t seed = 2016; seed < 2026; ++seed) {
+    ExperimentSetOptions o;
+    o.seed = seed;
+    o.scenes = ExperimentScenes::kPlantWall;
+    for (int i = 0; i < o.frame_count(); ++i) {
+      const ExperimentSetResult r = make_experiment_frame(o, i);
+      ASSERT_TRUE(r.ok()) << r.message;
+      const ExperimentFrame& f = r.frames[0];
+      const ValveInstance& v = f.scene.valves.at(0);
+      EXPECT_GE(detail::ring_front_in_sight(f.scene, v, f.T_world_sensor.translation), kMinRingFrontInSight)
+          << "seed " << seed << " frame " << i;
+      EXPECT_LE(std::abs(f.elevation_deg), o.max_elevation_deg);
+      if (!((seed == 2019 && i == 34) || (seed == 2025 && i == 18))) continue;
+      RenderOptions ro;
+      ro.seed = f.render_seed;
+      ro.noise = f.noise;
+      renderer.render(f.scene, f.T_world_sensor, kK, ro, &img);
+      ASSERT_TRUE(img.ok());
+      EXPECT_GT(ground_truth(f.scene, f.T_world_sensor, kK, &img).valves[0].ring_returned_points, 300u)
+          << "seed " << seed << " frame " << i;
+    }
+  }
+}
+
+// The sight test itself: a ring in the open is in full sight, and a wall
+// between the sensor and the ring hides all of it.
+TEST(ExperimentSet, RingFrontInSightSeesThroughNothingButTheRing) {
+  const SceneResult r = make_valve_scene({});
+  ASSERT_TRUE(r.ok()) << r.message;
+  const ValveInstance& v = r.scene.valves.at(0);
+  const Vec3d eye = v.centre_world + 1.5 * v.axis_world;
+  EXPECT_EQ(detail::ring_front_in_sight(r.scene, v, eye), 1.0);
+  Scene blocked = r.scene;
+  const std::size_t screen = blocked.add_background("screen", ObjectKind::kWall, kLabelWall);
+  blocked.add_part(screen, 0, Rectangle{1.0, 1.0}, pose_z_along(v.centre_world + 0.7 * v.axis_world, v.axis_world), Rgb{{90, 90, 90}});
+  EXPECT_EQ(detail::ring_front_in_sight(blocked, v, eye), 0.0);
+  // From behind the wall the ring is out of sight too.
+  EXPECT_EQ(detail::ring_front_in_sight(r.scene, v, v.centre_world - 1.5 * v.axis_world), 0.0);
+}
+
 TEST(ExperimentSet, BadOptionsAndIndicesAreRejected) {
   ExperimentSetOptions o;
   EXPECT_NE(make_experiment_frame(o, 50).message.find("index = 50"), std::string::npos);

@@ -21,12 +21,15 @@
 /// noise), the same plant wall from all its viewpoints.
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "cpatch/core/rigid_transform.hpp"
 #include "cpatch/sim/depth_noise.hpp"
+#include "cpatch/sim/intersect.hpp"
 #include "cpatch/sim/plant_wall.hpp"
 #include "cpatch/sim/random.hpp"
 #include "cpatch/sim/scene.hpp"
@@ -169,6 +172,36 @@ inline SceneResult experiment_plant_wall(const ExperimentSetOptions& o, int i) {
   return make_plant_wall_scene(p);
 }
 
+/// Of 36 points evenly around the front of valve v's ring (at each angle,
+/// the point of the tube nearest `eye`), the fraction that a ray from `eye`
+/// meets on the ring before any other part of `scene`.
+inline double ring_front_in_sight(const Scene& scene, const ValveInstance& v, const Vec3d& eye) {
+  constexpr int kSamples = 36;
+  const std::uint32_t ring_label = scene.objects[v.object].label_min;  // part kValveRing = 0, as ground_truth
+  const Mat3d axes = frame_with_z(v.axis_world);
+  int seen = 0;
+  for (int k = 0; k < kSamples; ++k) {
+    const double angle = 2.0 * kPi<double> * k / kSamples;
+    const Vec3d on_circle = v.centre_world + v.ring_radius_m * (std::cos(angle) * axes.col(0) + std::sin(angle) * axes.col(1));
+    const Vec3d target = on_circle + v.tube_radius_m * (eye - on_circle).normalized();
+    const double distance = (target - eye).norm();
+    const Vec3d ray = (target - eye) / distance;
+    double nearest = std::numeric_limits<double>::infinity();
+    std::uint32_t label = 0;
+    for (const Part& part : scene.parts) {
+      const Mat3d rt = part.T_world_part.rotation.transpose();
+      Hit hit;
+      if (intersect(part.shape, rt * (eye - part.T_world_part.translation), rt * ray, 1e-6,
+                    std::min(nearest, distance + v.tube_radius_m), &hit)) {
+        nearest = hit.t;
+        label = part.label;
+      }
+    }
+    seen += label == ring_label && nearest > distance - v.tube_radius_m ? 1 : 0;
+  }
+  return double(seen) / kSamples;
+}
+
 /// Distance of each frame: one per stratum of [min, max], shuffled.
 inline std::vector<double> experiment_distances(const ExperimentSetOptions& o) {
   const int n = o.frame_count();
@@ -182,6 +215,11 @@ inline std::vector<double> experiment_distances(const ExperimentSetOptions& o) {
   return d;
 }
 }  // namespace detail
+
+/// A plant-wall frame's elevation is drawn again, up to this many times,
+/// while less than kMinRingFrontInSight of its ring's front is in sight.
+constexpr int kElevationRedraws = 16;
+constexpr double kMinRingFrontInSight = 0.25;
 
 /// Frame `index` of the set, built alone (the same frame the full set holds).
 inline ExperimentSetResult make_experiment_frame(const ExperimentSetOptions& o, int index) {
@@ -216,6 +254,23 @@ inline ExperimentSetResult make_experiment_frame(const ExperimentSetOptions& o, 
       const ValveInstance& v = built.scene.valves.front();
       built.scene.T_world_sensor_default =
           orbit_view(v.centre_world, v.axis_world, f.distance_m, f.view_angle_deg, f.elevation_deg);
+      // A view along the wall (an axis tilted away plus a 60 degree view)
+      // can put the valve's own pipe in front of the ring. Of seeds
+      // 2016-2025, three frames showed less than a quarter of the ring's
+      // front: two showed none of it (seed 2019 frame 34, seed 2025 frame
+      // 18), frames that measure no method. The elevation is drawn again,
+      // from a stream of its own so that the render seed and every other
+      // frame stay as drawn (seed 2016's are all kept), until at least a
+      // quarter of the ring's front is in sight.
+      Rng redraw(detail::mix_seed(o.seed, 7000 + static_cast<std::uint64_t>(index)));
+      for (int k = 0; k < kElevationRedraws &&
+                      detail::ring_front_in_sight(built.scene, v, built.scene.T_world_sensor_default.translation) <
+                          kMinRingFrontInSight;
+           ++k) {
+        f.elevation_deg = redraw.uniform(-o.max_elevation_deg, o.max_elevation_deg);
+        built.scene.T_world_sensor_default =
+            orbit_view(v.centre_world, v.axis_world, f.distance_m, f.view_angle_deg, f.elevation_deg);
+      }
     }
   } else {
     ValveSceneOptions s = detail::experiment_valve(o, f.valve);
