@@ -177,7 +177,7 @@ inline SceneResult experiment_plant_wall(const ExperimentSetOptions& o, int i) {
 /// meets on the ring before any other part of `scene`.
 inline double ring_front_in_sight(const Scene& scene, const ValveInstance& v, const Vec3d& eye) {
   constexpr int kSamples = 36;
-  const std::uint32_t ring_label = scene.objects[v.object].label_min;  // part kValveRing = 0, as ground_truth
+  const std::uint32_t ring_label = valve_ring_label(scene, v);
   const Mat3d axes = frame_with_z(v.axis_world);
   int seen = 0;
   for (int k = 0; k < kSamples; ++k) {
@@ -252,8 +252,11 @@ inline ExperimentSetResult make_experiment_frame(const ExperimentSetOptions& o, 
     built = detail::experiment_plant_wall(o, f.valve);
     if (built.ok()) {
       const ValveInstance& v = built.scene.valves.front();
-      built.scene.T_world_sensor_default =
-          orbit_view(v.centre_world, v.axis_world, f.distance_m, f.view_angle_deg, f.elevation_deg);
+      auto view_from_elevation = [&] {
+        built.scene.T_world_sensor_default =
+            orbit_view(v.centre_world, v.axis_world, f.distance_m, f.view_angle_deg, f.elevation_deg);
+      };
+      view_from_elevation();
       // A view along the wall (an axis tilted away plus a 60 degree view)
       // can put the valve's own pipe in front of the ring. Of seeds
       // 2016-2025, three frames showed less than a quarter of the ring's
@@ -268,8 +271,7 @@ inline ExperimentSetResult make_experiment_frame(const ExperimentSetOptions& o, 
                           kMinRingFrontInSight;
            ++k) {
         f.elevation_deg = redraw.uniform(-o.max_elevation_deg, o.max_elevation_deg);
-        built.scene.T_world_sensor_default =
-            orbit_view(v.centre_world, v.axis_world, f.distance_m, f.view_angle_deg, f.elevation_deg);
+        view_from_elevation();
       }
     }
   } else {

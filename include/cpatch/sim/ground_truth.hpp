@@ -30,6 +30,7 @@
 #include "cpatch/sim/poses.hpp"
 #include "cpatch/sim/renderer.hpp"
 #include "cpatch/sim/scene.hpp"
+#include "cpatch/sim/valve_model.hpp"
 
 namespace cpatch::sim {
 
@@ -95,7 +96,7 @@ inline ValveTruth valve_truth(const Scene& scene, const ValveInstance& v, const 
                               const std::vector<std::size_t>& hits, const std::vector<std::size_t>& returned) {
   ValveTruth t;
   t.object = v.object;
-  t.ring_label = scene.objects[v.object].label_min;  // part kValveRing = 0
+  t.ring_label = valve_ring_label(scene, v);
   t.centre_world = v.centre_world;
   t.axis_world = v.axis_world;
   t.centre_sensor = T_sensor_world * v.centre_world;

@@ -22,6 +22,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "cpatch/sim/poses.hpp"
@@ -30,6 +31,11 @@
 namespace cpatch::sim {
 
 enum ValvePart : int { kValveRing = 0, kValveHub = 1, kValveSpokes = 2, kValveStem = 3, kValveKnobs = 4 };
+
+/// The label of valve v's ring in `scene`: its object's label_min + kValveRing.
+inline std::uint32_t valve_ring_label(const Scene& scene, const ValveInstance& v) {
+  return scene.objects[v.object].label_min + static_cast<std::uint32_t>(kValveRing);
+}
 
 struct ValveOptions {
   double ring_radius_m = 0.12;   ///< R, the ring tube's centre-circle radius [m]
