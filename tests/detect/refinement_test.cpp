@@ -177,6 +177,51 @@ TEST(RefineTorus, OddAndEvenPointCounts) {
   EXPECT_LT((odd.circle.centre - even.circle.centre).norm(), 1e-3);
 }
 
+// ring_statistics and lateral_tube_radius run two points at a time: a
+// point's flag is the one it gets alone, whichever lane it falls in, and
+// the last point of an odd count is counted.
+TEST(RingStatistics, TwoPointsAtATimeFlagEachPointAsAlone) {
+  const Circle3d ring{Vec3d(0.02, -0.03, 1.1), Vec3d(0.1, -0.2, -1).normalized(), 0.09};
+  std::vector<Vec3f> pts = torus_points(ring, 0.018, 0.002, 4);
+  Vec3d t1, t2;
+  detail::tangent_basis(ring.normal, &t1, &t2);
+  for (int k = 0; k < 40; ++k) {  // a hub and spokes in the hole, a wall behind, a bar in front
+    const double s = k / 40.0;
+    pts.push_back((ring.centre + 0.5 * ring.radius * s * t1).cast<float>());
+    pts.push_back((ring.centre - 0.04 * ring.normal + 1.5 * ring.radius * (s - 0.5) * t2).cast<float>());
+    pts.push_back((ring.centre + 0.15 * ring.normal + ring.radius * (s - 0.5) * t1).cast<float>());
+  }
+  if (pts.size() % 2 == 1) pts.pop_back();
+  pts.push_back(ring.centre.cast<float>());  // on the axis, the last of an odd count
+  const RingFit fit{ring, 0.018, {}};
+  const RingTolerances tol;
+  std::vector<std::uint8_t> flags(pts.size());
+  const RingStatistics all = ring_statistics(pts, fit, tol, flags.data());
+  std::size_t ring_points = 0, slab_points = 0, hole_points = 0, kinds[3] = {};
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    std::uint8_t alone_flag = 9;
+    const RingStatistics alone = ring_statistics(Span<const Vec3f>(&pts[i], 1), fit, tol, &alone_flag);
+    ASSERT_EQ(alone_flag, flags[i]) << "point " << i;
+    ring_points += alone.ring_points;
+    slab_points += alone.slab_points;
+    hole_points += alone.hole_points;
+    ++kinds[flags[i]];
+  }
+  EXPECT_EQ(all.ring_points, ring_points);
+  EXPECT_EQ(all.slab_points, slab_points);
+  EXPECT_EQ(all.hole_points, hole_points);
+  EXPECT_GT(kinds[0], 0u);  // every kind of point was tested
+  EXPECT_GT(kinds[1], 100u);
+  EXPECT_GT(kinds[2], 10u);
+  EXPECT_EQ(flags.back(), 2);  // the axis point: inside the hole, not on the ring
+
+  const double a = lateral_tube_radius(pts, ring);
+  std::vector<Vec3f> reversed(pts.rbegin(), pts.rend());
+  EXPECT_NEAR(lateral_tube_radius(reversed, ring), a, 1e-12);
+  pts.back() = (ring.centre + 1.3 * ring.radius * t1).cast<float>();  // an odd last point that counts (off the axis)
+  EXPECT_NE(lateral_tube_radius(pts, ring), lateral_tube_radius(Span<const Vec3f>(pts.data(), pts.size() - 1), ring));
+}
+
 // variance(p, g) skips the unit ray that noise(p) forms: both must give the
 // same variance, along the ray (axial), across it (lateral) and between,
 // near and far, and at the sensor's origin (no ray: lateral only).

@@ -34,6 +34,12 @@
 
 namespace cpatch {
 
+namespace detail {
+/// max(a, b) of a value or of each lane of two (RefinementOptions::variance).
+inline double lane_max(double a, double b) { return std::max(a, b); }
+inline Eigen::Array2d lane_max(const Eigen::Array2d& a, double b) { return a.max(b); }
+}  // namespace detail
+
 struct RefinementOptions {
   int max_iterations = 20;            ///< LM iterations (>= 1)
   RobustLoss loss = RobustLoss::kHuber;  ///< Cauchy ignores gross outliers (mixed and flying pixels) but needs a good start
@@ -92,10 +98,17 @@ struct RefinementOptions {
   /// for (g . ray)^2 saves a square root and three divisions, which count
   /// in the ring tests (ring_statistics: 15 % of Method I's clustering and
   /// ring search time on plant walls).
-  double variance(const Vec3d& p, const Vec3d& g) const {
-    const double z = std::max(p.z(), 1e-3), range2 = p.squaredNorm();
-    const double sa = axial_sigma_per_m2 * z * z, sl = lateral_sigma_per_m * z;
-    const double gp = g.dot(p), c2 = range2 > 0 ? gp * gp / range2 : 0.0;
+  double variance(const Vec3d& p, const Vec3d& g) const { return variance(p.x(), p.y(), p.z(), g.x(), g.y(), g.z()); }
+
+  /// variance(p, g) on the coordinates of p and g: T is double, or
+  /// Eigen::Array2d for two points at once (ring_statistics). No branch:
+  /// at p = 0, g . p = 0 and the ray's term is 0.
+  template <typename T>
+  T variance(const T& px, const T& py, const T& pz, const T& gx, const T& gy, const T& gz) const {
+    const T z = detail::lane_max(pz, 1e-3), range2 = (px * px + py * py) + pz * pz;  // Vec3d's order: (x + y) + z
+    const T sa = axial_sigma_per_m2 * z * z, sl = lateral_sigma_per_m * z;
+    const T gp = (gx * px + gy * py) + gz * pz;
+    const T c2 = gp * gp / detail::lane_max(range2, 1e-300);
     return sl * sl + (sa * sa - sl * sl) * c2;
   }
 };
@@ -462,34 +475,50 @@ inline double lateral_tube_radius(Span<const Vec3f> points, const Circle3d& circ
   // Spread within 12 sectors around the ring, pooled: an error of the circle
   // shifts each sector's offsets by a constant, which must not count as spread.
   constexpr int kSectors = 12;
-  double sum[kSectors] = {}, sum2[kSectors] = {}, count[kSectors] = {};
+  double sum[kSectors] = {}, sum2[kSectors] = {}, count_in[kSectors] = {};
   Vec3d t1, t2;
   detail::tangent_basis(circle.normal, &t1, &t2);
-  for (const Vec3f& pf : points) {
-    const Vec3d p = pf.cast<double>();
-    const Vec3d d = p - circle.centre;
-    const Vec3d q = d - circle.normal.dot(d) * circle.normal;
-    const double rho = q.norm();
-    if (!(rho > 0)) continue;
-    const double inv_rho = 1.0 / rho;
-    const Vec3d nearest = circle.centre + (circle.radius * inv_rho) * q;
-    const Vec3d tangent = circle.normal.cross(q * inv_rho);
+  // Two points per step in the lanes of Lane2, each lane the same sums in
+  // the same order as Eigen's Vec3d expressions (dot: (x + y) + z; cross
+  // by its coefficients), then the sector sums in point order.
+  using detail::Lane2;
+  const Vec3d &c = circle.centre, &n = circle.normal;
+  const std::size_t count = points.size();
+  for (std::size_t i = 0; i < count; i += 2) {
+    const Vec3f& p0 = points[i];
+    const Vec3f& p1 = points[i + 1 < count ? i + 1 : i];
+    const Lane2 px(p0.x(), p1.x()), py(p0.y(), p1.y()), pz(p0.z(), p1.z());
+    const Lane2 dx = px - c.x(), dy = py - c.y(), dz = pz - c.z();
+    const Lane2 h = (n.x() * dx + n.y() * dy) + n.z() * dz;
+    const Lane2 qx = dx - h * n.x(), qy = dy - h * n.y(), qz = dz - h * n.z();
+    const Lane2 rho = ((qx * qx + qy * qy) + qz * qz).sqrt();
+    const Lane2 inv_rho = 1.0 / rho;
+    const Lane2 to_nearest = circle.radius * inv_rho;
+    const Lane2 nx = c.x() + to_nearest * qx, ny = c.y() + to_nearest * qy, nz = c.z() + to_nearest * qz;
+    const Lane2 ux = qx * inv_rho, uy = qy * inv_rho, uz = qz * inv_rho;
+    const Lane2 tx = n.y() * uz - n.z() * uy, ty = n.z() * ux - n.x() * uz, tz = n.x() * uy - n.y() * ux;
     // across = p x tangent / |p|, unit after dividing by its norm: one
     // square root where normalising p and then `across` took two.
-    const Vec3d across = p.cross(tangent);
-    const double across2 = across.squaredNorm();
-    if (!(across2 > 0.25 * p.squaredNorm())) continue;  // the tube runs within 30 deg of the ray here: no clean silhouette
-    const double e = (p - nearest).dot(across) / std::sqrt(across2);
-    const int k = detail::angle_sector<kSectors / 4>(q.dot(t2), q.dot(t1));
-    sum[k] += e;
-    sum2[k] += e * e;
-    count[k] += 1;
+    const Lane2 ax = py * tz - pz * ty, ay = pz * tx - px * tz, az = px * ty - py * tx;
+    const Lane2 across2 = (ax * ax + ay * ay) + az * az;
+    const Lane2 p2 = (px * px + py * py) + pz * pz;
+    const Lane2 e = (((px - nx) * ax + (py - ny) * ay) + (pz - nz) * az) / across2.sqrt();
+    for (int j = 0; j < 2 && i + std::size_t(j) < count; ++j) {
+      if (!(rho[j] > 0)) continue;
+      if (!(across2[j] > 0.25 * p2[j])) continue;  // the tube runs within 30 deg of the ray here: no clean silhouette
+      const double along_t1 = (qx[j] * t1.x() + qy[j] * t1.y()) + qz[j] * t1.z();
+      const double along_t2 = (qx[j] * t2.x() + qy[j] * t2.y()) + qz[j] * t2.z();
+      const int k = detail::angle_sector<kSectors / 4>(along_t2, along_t1);
+      sum[k] += e[j];
+      sum2[k] += e[j] * e[j];
+      count_in[k] += 1;
+    }
   }
   double pooled = 0, dof = 0;
   for (int k = 0; k < kSectors; ++k) {
-    if (count[k] < 2) continue;
-    pooled += sum2[k] - sum[k] * sum[k] / count[k];
-    dof += count[k] - 1;
+    if (count_in[k] < 2) continue;
+    pooled += sum2[k] - sum[k] * sum[k] / count_in[k];
+    dof += count_in[k] - 1;
   }
   return dof > 0 ? std::sqrt(3.0 * pooled / dof) : 0.0;
 }

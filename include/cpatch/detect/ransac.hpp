@@ -14,7 +14,10 @@
 ///
 /// and optionally `bool inlier(const Shape&, std::size_t i, double
 /// threshold) const`, the test distance <= threshold done more cheaply (a
-/// model whose distance ends in a square root compares squares).
+/// model whose distance ends in a square root compares squares), and
+/// `std::size_t count_inliers(const Shape&, const std::uint32_t* idx,
+/// std::size_t n, double threshold) const`, the inliers among points
+/// idx[0..n) as `inlier` counts them, several points at a time.
 ///
 /// Speed: each hypothesis first meets a T(d, d) pretest (Chum and Matas):
 /// `pretest_points` random points, of which at least `pretest_min_fraction`
@@ -96,6 +99,26 @@ bool is_inlier(const Model& model, const typename Model::Shape& shape, std::size
   }
 }
 
+template <typename Model, typename = void>
+struct has_inlier_count : std::false_type {};
+template <typename Model>
+struct has_inlier_count<Model, std::void_t<decltype(std::declval<const Model&>().count_inliers(
+                                   std::declval<const typename Model::Shape&>(), static_cast<const std::uint32_t*>(nullptr),
+                                   std::size_t(0), 0.0))>> : std::true_type {};
+
+/// The inliers of `shape` among points idx[0..n) of `model`.
+template <typename Model>
+std::size_t count_inliers(const Model& model, const typename Model::Shape& shape, const std::uint32_t* idx,
+                          std::size_t n, double threshold) {
+  if constexpr (has_inlier_count<Model>::value) {
+    return model.count_inliers(shape, idx, n, threshold);
+  } else {
+    std::size_t c = 0;
+    for (std::size_t k = 0; k < n; ++k) c += is_inlier(model, shape, idx[k], threshold) ? 1 : 0;
+    return c;
+  }
+}
+
 }  // namespace detail
 
 template <typename Shape>
@@ -161,8 +184,7 @@ RansacResult<typename Model::Shape> ransac(const Model& model, const RansacOptio
       for (int k = 0; k < o.pretest_points; ++k) hits += detail::is_inlier(model, h, rng.below(n32), o.threshold) ? 1 : 0;
       if (hits < pretest_need) continue;
     }
-    std::size_t c = 0;
-    for (std::uint32_t i : score) c += detail::is_inlier(model, h, i, o.threshold) ? 1 : 0;
+    const std::size_t c = detail::count_inliers(model, h, score.data(), score.size(), o.threshold);
     if (c <= r.score_inliers) continue;
     r.score_inliers = c;
     r.shape = h;

@@ -102,33 +102,55 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
   Vec3d t1, t2;
   detail::tangent_basis(c.normal, &t1, &t2);
   auto& sectors = s.sectors;
-  for (std::size_t i = 0; i < points.size(); ++i) {
+  // The tests of one point from its offsets (the scalar bookkeeping after
+  // the arithmetic, which runs two points at a time below).
+  auto tally = [&](std::size_t i, double h, double qx, double qy, double qz, double rho, double e, double tol_i) {
     if (is_ring) is_ring[i] = 0;
-    const Vec3f& pf = points[i];
-    const Vec3d d = pf.cast<double>() - c.centre;
-    const double h = c.normal.dot(d);
-    if (h < -tol.slab_height || h > front) continue;
-    const Vec3d q = d - h * c.normal;
-    const double rho = q.norm();
-    if (rho > outer) continue;
+    if (h < -tol.slab_height || h > front || rho > outer) return;
     if (is_ring) is_ring[i] = 2;
-    const double dist = std::sqrt(h * h + (rho - c.radius) * (rho - c.radius));  // no overflow at these scales
-    const double e = dist - a;
-    // The residual's gradient: from the nearest point of the centre circle to p.
-    const Vec3d g = dist > 0 ? Vec3d((h * c.normal + (rho > 0 ? (rho - c.radius) / rho : 0.0) * q) / dist) : c.normal;
-    const double tol_i = tol.noise_sigmas * std::sqrt(tol.sensor.variance(pf.cast<double>(), g)) + tol.residual_floor;
     // The paper's inliers-against-outliers test looks at the ring's own
     // layer: a stem, a pipe behind or a bar in front are no evidence.
     const bool in_layer = std::abs(h) <= a + tol_i;
     if (std::abs(e) <= tol_i) {
       ++s.slab_points;
       ++s.ring_points;
-      sectors[std::size_t(detail::angle_sector<9>(q.dot(t2), q.dot(t1)))]++;
+      const double along_t1 = (qx * t1.x() + qy * t1.y()) + qz * t1.z(), along_t2 = (qx * t2.x() + qy * t2.y()) + qz * t2.z();
+      sectors[std::size_t(detail::angle_sector<9>(along_t2, along_t1))]++;
       if (is_ring) is_ring[i] = 1;
     } else {
       s.slab_points += in_layer && rho >= hole ? 1 : 0;
       if (rho < hole && h >= -(a + tol_i)) ++s.hole_points;  // behind the ring is seen through the hole
     }
+  };
+  // Two points per step in the lanes of Lane2, each lane the same sums in
+  // the same order as Eigen's Vec3d expressions (dot: (x + y) + z), so a
+  // point gets the same result in either lane or alone.
+  using detail::Lane2;
+  constexpr double kTiny = 1e-300;
+  const Vec3d& n = c.normal;
+  const std::size_t count = points.size();
+  for (std::size_t i = 0; i < count; i += 2) {
+    const Vec3f& p0 = points[i];
+    const Vec3f& p1 = points[i + 1 < count ? i + 1 : i];
+    const Lane2 px(p0.x(), p1.x()), py(p0.y(), p1.y()), pz(p0.z(), p1.z());
+    const Lane2 dx = px - c.centre.x(), dy = py - c.centre.y(), dz = pz - c.centre.z();
+    const Lane2 h = (n.x() * dx + n.y() * dy) + n.z() * dz;
+    const Lane2 qx = dx - h * n.x(), qy = dy - h * n.y(), qz = dz - h * n.z();
+    const Lane2 rho = ((qx * qx + qy * qy) + qz * qz).sqrt();
+    const Lane2 er = rho - c.radius;
+    const Lane2 dist = (h * h + er * er).sqrt();  // no overflow at these scales
+    const Lane2 e = dist - a;
+    // The residual's gradient: from the nearest point of the centre circle to p.
+    // (Without branches: at rho = 0, q = 0; a point exactly on the centre
+    // circle, where the scalar form took g = n, gets g = 0 here.)
+    const Lane2 radial = er / rho.max(kTiny);
+    const Lane2 safe_dist = dist.max(kTiny);
+    const Lane2 gx = (h * n.x() + radial * qx) / safe_dist;
+    const Lane2 gy = (h * n.y() + radial * qy) / safe_dist;
+    const Lane2 gz = (h * n.z() + radial * qz) / safe_dist;
+    const Lane2 tol_i = tol.noise_sigmas * tol.sensor.variance(px, py, pz, gx, gy, gz).sqrt() + tol.residual_floor;
+    tally(i, h[0], qx[0], qy[0], qz[0], rho[0], e[0], tol_i[0]);
+    if (i + 1 < count) tally(i + 1, h[1], qx[1], qy[1], qz[1], rho[1], e[1], tol_i[1]);
   }
   if (s.slab_points) s.inlier_fraction = double(s.ring_points) / double(s.slab_points);
   const double band = std::max(a + tol.margin, 1e-6);  // half width of the ring band in projection
