@@ -177,10 +177,10 @@ TEST(RefineTorus, OddAndEvenPointCounts) {
   EXPECT_LT((odd.circle.centre - even.circle.centre).norm(), 1e-3);
 }
 
-// ring_statistics and lateral_tube_radius run two points at a time: a
-// point's flag is the one it gets alone, whichever lane it falls in, and
-// the last point of an odd count is counted.
-TEST(RingStatistics, TwoPointsAtATimeFlagEachPointAsAlone) {
+// ring_statistics runs four points at a time and lateral_tube_radius two:
+// a point's flag is the one it gets alone, whichever lane it falls in, and
+// the points of a short last step are counted, whatever its length.
+TEST(RingStatistics, PointsInLanesFlagEachPointAsAlone) {
   const Circle3d ring{Vec3d(0.02, -0.03, 1.1), Vec3d(0.1, -0.2, -1).normalized(), 0.09};
   std::vector<Vec3f> pts = torus_points(ring, 0.018, 0.002, 4);
   Vec3d t1, t2;
@@ -195,24 +195,31 @@ TEST(RingStatistics, TwoPointsAtATimeFlagEachPointAsAlone) {
   pts.push_back(ring.centre.cast<float>());  // on the axis, the last of an odd count
   const RingFit fit{ring, 0.018, {}};
   const RingTolerances tol;
-  std::vector<std::uint8_t> flags(pts.size());
-  const RingStatistics all = ring_statistics(pts, fit, tol, flags.data());
-  std::size_t ring_points = 0, slab_points = 0, hole_points = 0, kinds[3] = {};
+  std::vector<std::uint8_t> flags(pts.size()), alone_flags(pts.size());
+  std::vector<RingStatistics> alone(pts.size());
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    std::uint8_t alone_flag = 9;
-    const RingStatistics alone = ring_statistics(Span<const Vec3f>(&pts[i], 1), fit, tol, &alone_flag);
-    ASSERT_EQ(alone_flag, flags[i]) << "point " << i;
-    ring_points += alone.ring_points;
-    slab_points += alone.slab_points;
-    hole_points += alone.hole_points;
-    ++kinds[flags[i]];
+    alone_flags[i] = 9;
+    alone[i] = ring_statistics(Span<const Vec3f>(&pts[i], 1), fit, tol, &alone_flags[i]);
   }
-  EXPECT_EQ(all.ring_points, ring_points);
-  EXPECT_EQ(all.slab_points, slab_points);
-  EXPECT_EQ(all.hole_points, hole_points);
-  EXPECT_GT(kinds[0], 0u);  // every kind of point was tested
-  EXPECT_GT(kinds[1], 100u);
-  EXPECT_GT(kinds[2], 10u);
+  for (std::size_t drop = 0; drop < 4; ++drop) {  // last steps of every length
+    const std::size_t count = pts.size() - drop;
+    const RingStatistics all = ring_statistics(Span<const Vec3f>(pts.data(), count), fit, tol, flags.data());
+    std::size_t ring_points = 0, slab_points = 0, hole_points = 0, kinds[3] = {};
+    for (std::size_t i = 0; i < count; ++i) {
+      ASSERT_EQ(alone_flags[i], flags[i]) << "point " << i << " of " << count;
+      ring_points += alone[i].ring_points;
+      slab_points += alone[i].slab_points;
+      hole_points += alone[i].hole_points;
+      ++kinds[flags[i]];
+    }
+    EXPECT_EQ(all.ring_points, ring_points) << count;
+    EXPECT_EQ(all.slab_points, slab_points) << count;
+    EXPECT_EQ(all.hole_points, hole_points) << count;
+    EXPECT_GT(kinds[0], 0u);  // every kind of point was tested
+    EXPECT_GT(kinds[1], 100u);
+    EXPECT_GT(kinds[2], 10u);
+  }
+  ring_statistics(pts, fit, tol, flags.data());
   EXPECT_EQ(flags.back(), 2);  // the axis point: inside the hole, not on the ring
 
   const double a = lateral_tube_radius(pts, ring);
@@ -242,6 +249,21 @@ TEST(RefinementOptions, PointVarianceEqualsTheNoiseModel) {
   }
   const Vec3d g(0.0, 0.6, 0.8);
   EXPECT_EQ(o.variance(Vec3d::Zero(), g), o.noise(Vec3d::Zero()).variance(g));
+  // Four points in float lanes (ring_statistics), the origin among them:
+  // each lane is its point's variance to float precision, and finite.
+  using L = Eigen::Array4f;
+  L px, py, pz, gx, gy, gz;
+  for (int j = 0; j < 4; ++j) {
+    const Vec3d p = j == 3 ? Vec3d::Zero() : points[j];
+    px[j] = float(p.x()), py[j] = float(p.y()), pz[j] = float(p.z());
+    gx[j] = float(g.x()), gy[j] = float(g.y()), gz[j] = float(g.z());
+  }
+  const L lanes = o.variance(px, py, pz, gx, gy, gz);
+  for (int j = 0; j < 4; ++j) {
+    const double expected = o.variance(Vec3d(px[j], py[j], pz[j]), g.cast<float>().cast<double>());
+    ASSERT_TRUE(std::isfinite(lanes[j])) << j;
+    EXPECT_NEAR(lanes[j], expected, 1e-5 * expected) << j;
+  }
 }
 
 TEST(RefinementOptions, Validate) {

@@ -281,39 +281,44 @@ struct RayCircleModel : PointModelBase {
     const Vec3f& x = points[i];
     return squared_distance<double>(c, x.x(), x.y(), x.z());
   }
-  /// The inliers among points idx[0..n), two at a time (RANSAC's scoring,
-  /// ransac.hpp): one at a time it was a tenth of Method I's time on plant
-  /// walls.
+  /// The inliers among points idx[0..n), four at a time in float lanes
+  /// (RANSAC's scoring, ransac.hpp): one at a time it was a tenth of
+  /// Method I's time on plant walls. A score needs no more than float's
+  /// precision; the winner's inliers are then selected in double.
   std::size_t count_inliers(const Shape& c, const std::uint32_t* idx, std::size_t n, double threshold) const {
-    const double limit = threshold * threshold;
+    using Lane = Eigen::Array4f;
+    const float limit = float(threshold * threshold);
     std::size_t inliers = 0;
-    for (std::size_t k = 0; k < n; k += 2) {
-      const Vec3f& x0 = points[idx[k]];
-      const Vec3f& x1 = points[idx[k + 1 < n ? k + 1 : k]];
-      const detail::Lane2 d2 = squared_distance(c, detail::Lane2(x0.x(), x1.x()), detail::Lane2(x0.y(), x1.y()), detail::Lane2(x0.z(), x1.z()));
-      inliers += d2[0] <= limit ? 1 : 0;
-      if (k + 1 < n) inliers += d2[1] <= limit ? 1 : 0;
+    for (std::size_t k = 0; k < n; k += 4) {
+      const std::size_t last = n - 1;  // a short last step repeats its last point
+      const Vec3f &x0 = points[idx[k]], &x1 = points[idx[std::min(k + 1, last)]],
+                  &x2 = points[idx[std::min(k + 2, last)]], &x3 = points[idx[std::min(k + 3, last)]];
+      const Lane d2 = squared_distance(c, Lane(x0.x(), x1.x(), x2.x(), x3.x()), Lane(x0.y(), x1.y(), x2.y(), x3.y()),
+                                       Lane(x0.z(), x1.z(), x2.z(), x3.z()));
+      for (int j = 0; j < 4 && k + std::size_t(j) < n; ++j) inliers += d2[j] <= limit ? 1 : 0;
     }
     return inliers;
   }
   /// The distance of point (x, y, z) to circle c in tolerances, squared:
-  /// T is double, or detail::Lane2 for two points at once. No branch: on
-  /// the axis (rho = 0) q = 0, and at the sensor (range2 = 0) e . x = 0.
+  /// T is double, or an Eigen array of several points (count_inliers:
+  /// Array4f). No branch: on the axis (rho = 0) q = 0, and at the sensor
+  /// (range2 = 0) e . x = 0.
   template <typename T>
   T squared_distance(const Shape& c, const T& x, const T& y, const T& z) const {
     using std::sqrt;
-    constexpr double kTiny = 1e-300;
-    const Vec3d &m = c.centre, &u = c.normal;
+    using S = typename detail::LaneScalar<T>::type;
+    const S tiny = detail::lane_tiny<T>();
+    const Eigen::Matrix<S, 3, 1> m = c.centre.cast<S>(), u = c.normal.cast<S>();
     const T dx = x - m.x(), dy = y - m.y(), dz = z - m.z();
     const T h = (u.x() * dx + u.y() * dy) + u.z() * dz;  // Vec3d's order: (x + y) + z
     const T qx = dx - h * u.x(), qy = dy - h * u.y(), qz = dz - h * u.z();
     const T rho = sqrt((qx * qx + qy * qy) + qz * qz);
-    const T to_circle = c.radius / detail::lane_max(rho, kTiny);
+    const T to_circle = S(c.radius) / detail::lane_max(rho, tiny);
     const T ex = dx - to_circle * qx, ey = dy - to_circle * qy, ez = dz - to_circle * qz;  // from the circle to the point
     const T range2 = (x * x + y * y) + z * z, e_x = (ex * x + ey * y) + ez * z;
-    const T along2 = e_x * e_x / detail::lane_max(range2, kTiny);  // the residual along the ray, squared
-    const T across2 = detail::lane_max(((ex * ex + ey * ey) + ez * ez) - along2, 0.0);
-    return across2 * inv_lateral2 + along2 * inv_axial2;
+    const T along2 = e_x * e_x / detail::lane_max(range2, tiny);  // the residual along the ray, squared
+    const T across2 = detail::lane_max(((ex * ex + ey * ey) + ez * ez) - along2, S(0));
+    return across2 * S(inv_lateral2) + along2 * S(inv_axial2);
   }
 };
 

@@ -21,6 +21,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 #include <type_traits>
 #include <vector>
 
@@ -35,9 +36,32 @@
 namespace cpatch {
 
 namespace detail {
-/// max(a, b) of a value or of each lane of two (RefinementOptions::variance).
+/// Code on a lane type T runs on one double, or on several points at once
+/// in the lanes of an Eigen array (Array2d, Array4f); S is its scalar.
+template <typename T>
+struct LaneScalar {
+  using type = typename T::Scalar;
+};
+template <>
+struct LaneScalar<double> {
+  using type = double;
+};
+/// max(a, b) of a value or of each lane.
 inline double lane_max(double a, double b) { return std::max(a, b); }
-inline Eigen::Array2d lane_max(const Eigen::Array2d& a, double b) { return a.max(b); }
+template <typename Derived>
+typename Derived::PlainObject lane_max(const Eigen::ArrayBase<Derived>& a, typename Derived::Scalar b) {
+  return a.max(b);
+}
+/// A floor for divisors that can vanish: the square root of the smallest
+/// normal value of T's scalar (1e-19 for float, 1e-154 for double), so a
+/// quotient of any length under 1e19 stays finite. In variance() it is
+/// the floor of a squared range, which is 0 or above 1e-90 for float
+/// coordinates: double's floor gives the same results as 1e-300 did.
+template <typename T>
+typename LaneScalar<T>::type lane_tiny() {
+  using S = typename LaneScalar<T>::type;
+  return std::sqrt(std::numeric_limits<S>::min());
+}
 }  // namespace detail
 
 struct RefinementOptions {
@@ -100,15 +124,16 @@ struct RefinementOptions {
   /// ring search time on plant walls).
   double variance(const Vec3d& p, const Vec3d& g) const { return variance(p.x(), p.y(), p.z(), g.x(), g.y(), g.z()); }
 
-  /// variance(p, g) on the coordinates of p and g: T is double, or
-  /// Eigen::Array2d for two points at once (ring_statistics). No branch:
-  /// at p = 0, g . p = 0 and the ray's term is 0.
+  /// variance(p, g) on the coordinates of p and g: T is double, or an
+  /// Eigen array for several points at once (ring_statistics: Array4f).
+  /// No branch: at p = 0, g . p = 0 and the ray's term is 0.
   template <typename T>
   T variance(const T& px, const T& py, const T& pz, const T& gx, const T& gy, const T& gz) const {
-    const T z = detail::lane_max(pz, 1e-3), range2 = (px * px + py * py) + pz * pz;  // Vec3d's order: (x + y) + z
-    const T sa = axial_sigma_per_m2 * z * z, sl = lateral_sigma_per_m * z;
+    using S = typename detail::LaneScalar<T>::type;
+    const T z = detail::lane_max(pz, S(1e-3)), range2 = (px * px + py * py) + pz * pz;  // Vec3d's order: (x + y) + z
+    const T sa = S(axial_sigma_per_m2) * z * z, sl = S(lateral_sigma_per_m) * z;
     const T gp = (gx * px + gy * py) + gz * pz;
-    const T c2 = gp * gp / detail::lane_max(range2, 1e-300);
+    const T c2 = gp * gp / detail::lane_max(range2, detail::lane_tiny<T>());
     return sl * sl + (sa * sa - sl * sl) * c2;
   }
 };
@@ -478,39 +503,42 @@ inline double lateral_tube_radius(Span<const Vec3f> points, const Circle3d& circ
   double sum[kSectors] = {}, sum2[kSectors] = {}, count_in[kSectors] = {};
   Vec3d t1, t2;
   detail::tangent_basis(circle.normal, &t1, &t2);
-  // Two points per step in the lanes of Lane2, each lane the same sums in
-  // the same order as Eigen's Vec3d expressions (dot: (x + y) + z; cross
-  // by its coefficients), then the sector sums in point order.
-  using detail::Lane2;
-  const Vec3d &c = circle.centre, &n = circle.normal;
+  // Four points per step in float lanes (as ring_statistics: the offsets
+  // are millimetres, float resolves micrometres at 3 m), then the sector
+  // sums in double and in point order.
+  using Lane = Eigen::Array4f;
+  const Vec3f c = circle.centre.cast<float>(), n = circle.normal.cast<float>();
+  const float radius = float(circle.radius);
   const std::size_t count = points.size();
-  for (std::size_t i = 0; i < count; i += 2) {
-    const Vec3f& p0 = points[i];
-    const Vec3f& p1 = points[i + 1 < count ? i + 1 : i];
-    const Lane2 px(p0.x(), p1.x()), py(p0.y(), p1.y()), pz(p0.z(), p1.z());
-    const Lane2 dx = px - c.x(), dy = py - c.y(), dz = pz - c.z();
-    const Lane2 h = (n.x() * dx + n.y() * dy) + n.z() * dz;
-    const Lane2 qx = dx - h * n.x(), qy = dy - h * n.y(), qz = dz - h * n.z();
-    const Lane2 rho = ((qx * qx + qy * qy) + qz * qz).sqrt();
-    const Lane2 inv_rho = 1.0 / rho;
-    const Lane2 to_nearest = circle.radius * inv_rho;
-    const Lane2 nx = c.x() + to_nearest * qx, ny = c.y() + to_nearest * qy, nz = c.z() + to_nearest * qz;
-    const Lane2 ux = qx * inv_rho, uy = qy * inv_rho, uz = qz * inv_rho;
-    const Lane2 tx = n.y() * uz - n.z() * uy, ty = n.z() * ux - n.x() * uz, tz = n.x() * uy - n.y() * ux;
+  for (std::size_t i = 0; i < count; i += 4) {
+    const std::size_t last = count - 1;  // a short last step repeats its last point
+    const Vec3f &p0 = points[i], &p1 = points[std::min(i + 1, last)], &p2 = points[std::min(i + 2, last)],
+                &p3 = points[std::min(i + 3, last)];
+    const Lane px(p0.x(), p1.x(), p2.x(), p3.x()), py(p0.y(), p1.y(), p2.y(), p3.y()), pz(p0.z(), p1.z(), p2.z(), p3.z());
+    const Lane dx = px - c.x(), dy = py - c.y(), dz = pz - c.z();
+    const Lane h = (n.x() * dx + n.y() * dy) + n.z() * dz;
+    const Lane qx = dx - h * n.x(), qy = dy - h * n.y(), qz = dz - h * n.z();
+    const Lane rho = ((qx * qx + qy * qy) + qz * qz).sqrt();
+    const Lane inv_rho = 1.0f / rho;
+    const Lane to_nearest = radius * inv_rho;
+    const Lane nx = c.x() + to_nearest * qx, ny = c.y() + to_nearest * qy, nz = c.z() + to_nearest * qz;
+    const Lane ux = qx * inv_rho, uy = qy * inv_rho, uz = qz * inv_rho;
+    const Lane tx = n.y() * uz - n.z() * uy, ty = n.z() * ux - n.x() * uz, tz = n.x() * uy - n.y() * ux;
     // across = p x tangent / |p|, unit after dividing by its norm: one
     // square root where normalising p and then `across` took two.
-    const Lane2 ax = py * tz - pz * ty, ay = pz * tx - px * tz, az = px * ty - py * tx;
-    const Lane2 across2 = (ax * ax + ay * ay) + az * az;
-    const Lane2 p2 = (px * px + py * py) + pz * pz;
-    const Lane2 e = (((px - nx) * ax + (py - ny) * ay) + (pz - nz) * az) / across2.sqrt();
-    for (int j = 0; j < 2 && i + std::size_t(j) < count; ++j) {
+    const Lane ax = py * tz - pz * ty, ay = pz * tx - px * tz, az = px * ty - py * tx;
+    const Lane across2 = (ax * ax + ay * ay) + az * az;
+    const Lane range2 = (px * px + py * py) + pz * pz;
+    const Lane e = (((px - nx) * ax + (py - ny) * ay) + (pz - nz) * az) / across2.sqrt();
+    for (int j = 0; j < 4 && i + std::size_t(j) < count; ++j) {
       if (!(rho[j] > 0)) continue;
-      if (!(across2[j] > 0.25 * p2[j])) continue;  // the tube runs within 30 deg of the ray here: no clean silhouette
+      if (!(across2[j] > 0.25f * range2[j])) continue;  // the tube runs within 30 deg of the ray here: no clean silhouette
       const double along_t1 = (qx[j] * t1.x() + qy[j] * t1.y()) + qz[j] * t1.z();
       const double along_t2 = (qx[j] * t2.x() + qy[j] * t2.y()) + qz[j] * t2.z();
       const int k = detail::angle_sector<kSectors / 4>(along_t2, along_t1);
-      sum[k] += e[j];
-      sum2[k] += e[j] * e[j];
+      const double offset = e[j];
+      sum[k] += offset;
+      sum2[k] += offset * offset;
       count_in[k] += 1;
     }
   }

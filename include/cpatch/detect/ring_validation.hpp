@@ -103,7 +103,7 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
   detail::tangent_basis(c.normal, &t1, &t2);
   auto& sectors = s.sectors;
   // The tests of one point from its offsets (the scalar bookkeeping after
-  // the arithmetic, which runs two points at a time below).
+  // the arithmetic, which runs four points at a time below).
   auto tally = [&](std::size_t i, double h, double qx, double qy, double qz, double rho, double e, double tol_i) {
     if (is_ring) is_ring[i] = 0;
     if (h < -tol.slab_height || h > front || rho > outer) return;
@@ -122,35 +122,44 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
       if (rho < hole && h >= -(a + tol_i)) ++s.hole_points;  // behind the ring is seen through the hole
     }
   };
-  // Two points per step in the lanes of Lane2, each lane the same sums in
-  // the same order as Eigen's Vec3d expressions (dot: (x + y) + z), so a
-  // point gets the same result in either lane or alone.
-  using detail::Lane2;
-  constexpr double kTiny = 1e-300;
-  const Vec3d& n = c.normal;
+  // Four points per step in the lanes of an Array4f: the tests need
+  // single precision only (float's 1.2e-7 at 3 m is 0.4 um against
+  // tolerances of millimetres), and four float lanes do twice the work of
+  // two double ones per instruction. Each lane does the same operations,
+  // so a point gets the same result in any lane or alone; the scalar
+  // bookkeeping then runs in point order.
+  using Lane = Eigen::Array4f;
+  constexpr int kLanes = 4;
+  const Vec3f m = c.centre.cast<float>(), n = c.normal.cast<float>();
+  const float radius = float(c.radius), tube = float(a);
+  const float sigmas = float(tol.noise_sigmas), floor = float(tol.residual_floor);
   const std::size_t count = points.size();
-  for (std::size_t i = 0; i < count; i += 2) {
-    const Vec3f& p0 = points[i];
-    const Vec3f& p1 = points[i + 1 < count ? i + 1 : i];
-    const Lane2 px(p0.x(), p1.x()), py(p0.y(), p1.y()), pz(p0.z(), p1.z());
-    const Lane2 dx = px - c.centre.x(), dy = py - c.centre.y(), dz = pz - c.centre.z();
-    const Lane2 h = (n.x() * dx + n.y() * dy) + n.z() * dz;
-    const Lane2 qx = dx - h * n.x(), qy = dy - h * n.y(), qz = dz - h * n.z();
-    const Lane2 rho = ((qx * qx + qy * qy) + qz * qz).sqrt();
-    const Lane2 er = rho - c.radius;
-    const Lane2 dist = (h * h + er * er).sqrt();  // no overflow at these scales
-    const Lane2 e = dist - a;
-    // The residual's gradient: from the nearest point of the centre circle to p.
-    // (Without branches: at rho = 0, q = 0; a point exactly on the centre
-    // circle, where the scalar form took g = n, gets g = 0 here.)
-    const Lane2 radial = er / rho.max(kTiny);
-    const Lane2 safe_dist = dist.max(kTiny);
-    const Lane2 gx = (h * n.x() + radial * qx) / safe_dist;
-    const Lane2 gy = (h * n.y() + radial * qy) / safe_dist;
-    const Lane2 gz = (h * n.z() + radial * qz) / safe_dist;
-    const Lane2 tol_i = tol.noise_sigmas * tol.sensor.variance(px, py, pz, gx, gy, gz).sqrt() + tol.residual_floor;
-    tally(i, h[0], qx[0], qy[0], qz[0], rho[0], e[0], tol_i[0]);
-    if (i + 1 < count) tally(i + 1, h[1], qx[1], qy[1], qz[1], rho[1], e[1], tol_i[1]);
+  for (std::size_t i = 0; i < count; i += kLanes) {
+    // A short last step repeats its last point: no lane computes on a
+    // point that is not there.
+    const std::size_t last = count - 1;
+    const Vec3f &p0 = points[i], &p1 = points[std::min(i + 1, last)], &p2 = points[std::min(i + 2, last)],
+                &p3 = points[std::min(i + 3, last)];
+    const Lane px(p0.x(), p1.x(), p2.x(), p3.x()), py(p0.y(), p1.y(), p2.y(), p3.y()), pz(p0.z(), p1.z(), p2.z(), p3.z());
+    const Lane dx = px - m.x(), dy = py - m.y(), dz = pz - m.z();
+    const Lane h = (n.x() * dx + n.y() * dy) + n.z() * dz;
+    const Lane qx = dx - h * n.x(), qy = dy - h * n.y(), qz = dz - h * n.z();
+    const Lane rho = ((qx * qx + qy * qy) + qz * qz).sqrt();
+    const Lane er = rho - radius;
+    const Lane dist = (h * h + er * er).sqrt();  // no overflow at these scales
+    const Lane e = dist - tube;
+    // The residual's gradient: from the nearest point of the centre circle
+    // to p. (Without branches: at rho = 0, q = 0; a point exactly on the
+    // centre circle gets g = 0.)
+    const Lane radial = er / rho.max(detail::lane_tiny<Lane>());
+    const Lane safe_dist = dist.max(detail::lane_tiny<Lane>());
+    const Lane gx = (h * n.x() + radial * qx) / safe_dist;
+    const Lane gy = (h * n.y() + radial * qy) / safe_dist;
+    const Lane gz = (h * n.z() + radial * qz) / safe_dist;
+    const Lane tol_i = sigmas * tol.sensor.variance(px, py, pz, gx, gy, gz).sqrt() + floor;
+    for (int j = 0; j < kLanes && i + std::size_t(j) < count; ++j) {
+      tally(i + std::size_t(j), h[j], qx[j], qy[j], qz[j], rho[j], e[j], tol_i[j]);
+    }
   }
   if (s.slab_points) s.inlier_fraction = double(s.ring_points) / double(s.slab_points);
   const double band = std::max(a + tol.margin, 1e-6);  // half width of the ring band in projection
