@@ -286,22 +286,19 @@ struct RayCircleModel : PointModelBase {
   /// Method I's time on plant walls. A score needs no more than float's
   /// precision; the winner's inliers are then selected in double.
   std::size_t count_inliers(const Shape& c, const std::uint32_t* idx, std::size_t n, double threshold) const {
-    using Lane = Eigen::Array4f;
     const float limit = float(threshold * threshold);
     std::size_t inliers = 0;
-    for (std::size_t k = 0; k < n; k += 4) {
-      const std::size_t last = n - 1;  // a short last step repeats its last point
-      const Vec3f &x0 = points[idx[k]], &x1 = points[idx[std::min(k + 1, last)]],
-                  &x2 = points[idx[std::min(k + 2, last)]], &x3 = points[idx[std::min(k + 3, last)]];
-      const Lane d2 = squared_distance(c, Lane(x0.x(), x1.x(), x2.x(), x3.x()), Lane(x0.y(), x1.y(), x2.y(), x3.y()),
-                                       Lane(x0.z(), x1.z(), x2.z(), x3.z()));
-      for (int j = 0; j < 4 && k + std::size_t(j) < n; ++j) inliers += d2[j] <= limit ? 1 : 0;
+    for (std::size_t k = 0; k < n; k += detail::kPointLanes) {
+      detail::PointLanes p;
+      detail::load_point_lanes(points, idx, n, k, &p);
+      const detail::PointLane d2 = squared_distance(c, p.x, p.y, p.z);
+      for (int j = 0, lanes = detail::valid_lanes(n, k); j < lanes; ++j) inliers += d2[j] <= limit ? 1 : 0;
     }
     return inliers;
   }
   /// The distance of point (x, y, z) to circle c in tolerances, squared:
   /// T is double, or an Eigen array of several points (count_inliers:
-  /// Array4f). No branch: on the axis (rho = 0) q = 0, and at the sensor
+  /// PointLane). No branch: on the axis (rho = 0) q = 0, and at the sensor
   /// (range2 = 0) e . x = 0.
   template <typename T>
   T squared_distance(const Shape& c, const T& x, const T& y, const T& z) const {

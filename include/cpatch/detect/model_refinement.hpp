@@ -30,39 +30,11 @@
 #include "cpatch/cloud/point_moments.hpp"
 #include "cpatch/core/span.hpp"
 #include "cpatch/core/types.hpp"
+#include "cpatch/detect/detail/point_lanes.hpp"
 #include "cpatch/detect/shapes.hpp"
 #include "cpatch/fit/fit_options.hpp"  // RobustLoss, shared with the patch fit
 
 namespace cpatch {
-
-namespace detail {
-/// Code on a lane type T runs on one double, or on several points at once
-/// in the lanes of an Eigen array (Array2d, Array4f); S is its scalar.
-template <typename T>
-struct LaneScalar {
-  using type = typename T::Scalar;
-};
-template <>
-struct LaneScalar<double> {
-  using type = double;
-};
-/// max(a, b) of a value or of each lane.
-inline double lane_max(double a, double b) { return std::max(a, b); }
-template <typename Derived>
-typename Derived::PlainObject lane_max(const Eigen::ArrayBase<Derived>& a, typename Derived::Scalar b) {
-  return a.max(b);
-}
-/// A floor for divisors that can vanish: the square root of the smallest
-/// normal value of T's scalar (1e-19 for float, 1e-154 for double), so a
-/// quotient of any length under 1e19 stays finite. In variance() it is
-/// the floor of a squared range, which is 0 or above 1e-90 for float
-/// coordinates: double's floor gives the same results as 1e-300 did.
-template <typename T>
-typename LaneScalar<T>::type lane_tiny() {
-  using S = typename LaneScalar<T>::type;
-  return std::sqrt(std::numeric_limits<S>::min());
-}
-}  // namespace detail
 
 struct RefinementOptions {
   int max_iterations = 20;            ///< LM iterations (>= 1)
@@ -125,7 +97,7 @@ struct RefinementOptions {
   double variance(const Vec3d& p, const Vec3d& g) const { return variance(p.x(), p.y(), p.z(), g.x(), g.y(), g.z()); }
 
   /// variance(p, g) on the coordinates of p and g: T is double, or an
-  /// Eigen array for several points at once (ring_statistics: Array4f).
+  /// Eigen array for several points at once (ring_statistics: detail::PointLane).
   /// No branch: at p = 0, g . p = 0 and the ray's term is 0.
   template <typename T>
   T variance(const T& px, const T& py, const T& pz, const T& gx, const T& gy, const T& gz) const {
@@ -503,22 +475,18 @@ inline double lateral_tube_radius(Span<const Vec3f> points, const Circle3d& circ
   double sum[kSectors] = {}, sum2[kSectors] = {}, count_in[kSectors] = {};
   Vec3d t1, t2;
   detail::tangent_basis(circle.normal, &t1, &t2);
-  // Four points per step in float lanes (as ring_statistics: the offsets
-  // are millimetres, float resolves micrometres at 3 m), then the sector
-  // sums in double and in point order.
-  using Lane = Eigen::Array4f;
+  // Several points per step in float lanes (detail/point_lanes.hpp: the
+  // offsets are millimetres), then the sector sums in double and in point order.
+  using Lane = detail::PointLane;
   const Vec3f c = circle.centre.cast<float>(), n = circle.normal.cast<float>();
   const float radius = float(circle.radius);
   const std::size_t count = points.size();
-  for (std::size_t i = 0; i < count; i += 4) {
-    const std::size_t last = count - 1;  // a short last step repeats its last point
-    const Vec3f &p0 = points[i], &p1 = points[std::min(i + 1, last)], &p2 = points[std::min(i + 2, last)],
-                &p3 = points[std::min(i + 3, last)];
-    const Lane px(p0.x(), p1.x(), p2.x(), p3.x()), py(p0.y(), p1.y(), p2.y(), p3.y()), pz(p0.z(), p1.z(), p2.z(), p3.z());
-    const Lane dx = px - c.x(), dy = py - c.y(), dz = pz - c.z();
-    const Lane h = (n.x() * dx + n.y() * dy) + n.z() * dz;
-    const Lane qx = dx - h * n.x(), qy = dy - h * n.y(), qz = dz - h * n.z();
-    const Lane rho = ((qx * qx + qy * qy) + qz * qz).sqrt();
+  for (std::size_t i = 0; i < count; i += detail::kPointLanes) {
+    detail::PointLanes p;
+    detail::load_point_lanes(points, nullptr, count, i, &p);
+    detail::CircleOffsets o;
+    detail::circle_offsets(p, c, n, &o);
+    const Lane &px = p.x, &py = p.y, &pz = p.z, &qx = o.qx, &qy = o.qy, &qz = o.qz, &rho = o.rho;
     const Lane inv_rho = 1.0f / rho;
     const Lane to_nearest = radius * inv_rho;
     const Lane nx = c.x() + to_nearest * qx, ny = c.y() + to_nearest * qy, nz = c.z() + to_nearest * qz;
@@ -530,7 +498,7 @@ inline double lateral_tube_radius(Span<const Vec3f> points, const Circle3d& circ
     const Lane across2 = (ax * ax + ay * ay) + az * az;
     const Lane range2 = (px * px + py * py) + pz * pz;
     const Lane e = (((px - nx) * ax + (py - ny) * ay) + (pz - nz) * az) / across2.sqrt();
-    for (int j = 0; j < 4 && i + std::size_t(j) < count; ++j) {
+    for (int j = 0, lanes = detail::valid_lanes(count, i); j < lanes; ++j) {
       if (!(rho[j] > 0)) continue;
       if (!(across2[j] > 0.25f * range2[j])) continue;  // the tube runs within 30 deg of the ray here: no clean silhouette
       const double along_t1 = (qx[j] * t1.x() + qy[j] * t1.y()) + qz[j] * t1.z();

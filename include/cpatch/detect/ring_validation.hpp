@@ -122,29 +122,19 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
       if (rho < hole && h >= -(a + tol_i)) ++s.hole_points;  // behind the ring is seen through the hole
     }
   };
-  // Four points per step in the lanes of an Array4f: the tests need
-  // single precision only (float's 1.2e-7 at 3 m is 0.4 um against
-  // tolerances of millimetres), and four float lanes do twice the work of
-  // two double ones per instruction. Each lane does the same operations,
-  // so a point gets the same result in any lane or alone; the scalar
-  // bookkeeping then runs in point order.
-  using Lane = Eigen::Array4f;
-  constexpr int kLanes = 4;
+  // Several points per step in float lanes (detail/point_lanes.hpp), then
+  // the scalar bookkeeping in point order.
+  using Lane = detail::PointLane;
   const Vec3f m = c.centre.cast<float>(), n = c.normal.cast<float>();
   const float radius = float(c.radius), tube = float(a);
   const float sigmas = float(tol.noise_sigmas), floor = float(tol.residual_floor);
   const std::size_t count = points.size();
-  for (std::size_t i = 0; i < count; i += kLanes) {
-    // A short last step repeats its last point: no lane computes on a
-    // point that is not there.
-    const std::size_t last = count - 1;
-    const Vec3f &p0 = points[i], &p1 = points[std::min(i + 1, last)], &p2 = points[std::min(i + 2, last)],
-                &p3 = points[std::min(i + 3, last)];
-    const Lane px(p0.x(), p1.x(), p2.x(), p3.x()), py(p0.y(), p1.y(), p2.y(), p3.y()), pz(p0.z(), p1.z(), p2.z(), p3.z());
-    const Lane dx = px - m.x(), dy = py - m.y(), dz = pz - m.z();
-    const Lane h = (n.x() * dx + n.y() * dy) + n.z() * dz;
-    const Lane qx = dx - h * n.x(), qy = dy - h * n.y(), qz = dz - h * n.z();
-    const Lane rho = ((qx * qx + qy * qy) + qz * qz).sqrt();
+  for (std::size_t i = 0; i < count; i += detail::kPointLanes) {
+    detail::PointLanes p;
+    detail::load_point_lanes(points, nullptr, count, i, &p);
+    detail::CircleOffsets o;
+    detail::circle_offsets(p, m, n, &o);
+    const Lane &h = o.h, &qx = o.qx, &qy = o.qy, &qz = o.qz, &rho = o.rho;
     const Lane er = rho - radius;
     const Lane dist = (h * h + er * er).sqrt();  // no overflow at these scales
     const Lane e = dist - tube;
@@ -156,8 +146,8 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
     const Lane gx = (h * n.x() + radial * qx) / safe_dist;
     const Lane gy = (h * n.y() + radial * qy) / safe_dist;
     const Lane gz = (h * n.z() + radial * qz) / safe_dist;
-    const Lane tol_i = sigmas * tol.sensor.variance(px, py, pz, gx, gy, gz).sqrt() + floor;
-    for (int j = 0; j < kLanes && i + std::size_t(j) < count; ++j) {
+    const Lane tol_i = sigmas * tol.sensor.variance(p.x, p.y, p.z, gx, gy, gz).sqrt() + floor;
+    for (int j = 0, lanes = detail::valid_lanes(count, i); j < lanes; ++j) {
       tally(i + std::size_t(j), h[j], qx[j], qy[j], qz[j], rho[j], e[j], tol_i[j]);
     }
   }
