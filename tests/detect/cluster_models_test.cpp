@@ -407,16 +407,17 @@ TEST(ClusterModels, RayCircleDistanceSplitsAlongAndAcrossTheRay) {
     EXPECT_GT(inliers, 100) << t;  // both sides of the threshold were tested
     EXPECT_LT(inliers, 1900) << t;
   }
-  // RANSAC scores two points at a time (count_inliers): the same count as
-  // one at a time, for odd and even counts, with a point on the circle's
-  // axis and one at the sensor among them.
+  // RANSAC scores several points at a time (count_inliers, in float lanes
+  // of detail::kPointLanes points): the same count as one at a time, for
+  // a short last step of every length, with a point on the circle's axis
+  // and one at the sensor among them.
   pts.push_back(c.centre.cast<float>());
   pts.push_back(Vec3f::Zero());
   m.points = pts;
   std::vector<std::uint32_t> idx(pts.size());
   for (std::uint32_t i = 0; i < idx.size(); ++i) idx[i] = idx.size() - 1 - i;
   for (const double t : {0.6, 1.0, 1.7, 1e6}) {
-    for (std::size_t n : {idx.size(), idx.size() - 1, std::size_t(1), std::size_t(0)}) {
+    for (std::size_t n : {idx.size(), idx.size() - 1, idx.size() - 2, idx.size() - 3, std::size_t(1), std::size_t(0)}) {
       std::size_t one_at_a_time = 0;
       for (std::size_t k = 0; k < n; ++k) one_at_a_time += m.inlier(c, idx[k], t) ? 1 : 0;
       EXPECT_EQ(m.count_inliers(c, idx.data(), n, t), one_at_a_time) << "threshold " << t << ", " << n << " points";

@@ -4,6 +4,7 @@
 
 #include "cloud/synthetic_scene.hpp"
 #include "cpatch/detect/cluster_models.hpp"
+#include "cpatch/detect/detail/point_lanes.hpp"
 #include "support/test_helpers.hpp"
 
 namespace cpatch {
@@ -177,9 +178,33 @@ TEST(RefineTorus, OddAndEvenPointCounts) {
   EXPECT_LT((odd.circle.centre - even.circle.centre).norm(), 1e-3);
 }
 
-// ring_statistics runs four points at a time and lateral_tube_radius two:
-// a point's flag is the one it gets alone, whichever lane it falls in, and
-// the points of a short last step are counted, whatever its length.
+// The lanes of a step hold its points in order, through an index list or
+// not; a short last step repeats its last point in the lanes beyond it.
+TEST(PointLanes, LoadRepeatsTheLastPointOfAShortStep) {
+  std::vector<Vec3f> pts;
+  for (int i = 0; i < 11; ++i) pts.emplace_back(float(i), float(100 + i), float(200 + i));
+  std::vector<std::uint32_t> idx(pts.size());
+  for (std::uint32_t i = 0; i < idx.size(); ++i) idx[i] = std::uint32_t(idx.size() - 1 - i);
+  for (std::size_t count = 1; count <= pts.size(); ++count) {
+    for (std::size_t first = 0; first < count; first += detail::kPointLanes) {
+      EXPECT_EQ(detail::valid_lanes(count, first), int(std::min<std::size_t>(detail::kPointLanes, count - first)));
+      for (const bool indexed : {false, true}) {
+        detail::PointLanes p;
+        detail::load_point_lanes(pts, indexed ? idx.data() : nullptr, count, first, &p);
+        for (int j = 0; j < detail::kPointLanes; ++j) {
+          const std::size_t k = std::min(first + std::size_t(j), count - 1);
+          const Vec3f& want = pts[indexed ? idx[k] : k];
+          ASSERT_EQ(Vec3f(p.x[j], p.y[j], p.z[j]), want) << "count " << count << " first " << first << " lane " << j;
+        }
+      }
+    }
+  }
+}
+
+// ring_statistics and lateral_tube_radius run several points at a time
+// (detail::kPointLanes): a point's flag is the one it gets alone,
+// whichever lane it falls in, and the points of a short last step are
+// counted, whatever its length.
 TEST(RingStatistics, PointsInLanesFlagEachPointAsAlone) {
   const Circle3d ring{Vec3d(0.02, -0.03, 1.1), Vec3d(0.1, -0.2, -1).normalized(), 0.09};
   std::vector<Vec3f> pts = torus_points(ring, 0.018, 0.002, 4);
