@@ -65,7 +65,8 @@ struct PointLanes {
 /// Points first .. first + kPointLanes - 1 of `points` (through `index`
 /// when given: points[index[k]]) into the lanes. A short last step repeats
 /// its last point, so no lane computes on a point that is not there; the
-/// caller reads only the lanes below valid_lanes(). The lanes are built
+/// caller reads only the lanes below valid_lanes(). Precondition:
+/// first < count <= points.size() (or the index's length). The lanes are built
 /// whole, in registers: writing them lane by lane through memory and
 /// reading them back as one vector stalls on store forwarding (RANSAC's
 /// scoring took twice as long).
