@@ -2,10 +2,13 @@
 // 5 viewpoints (sim/experiment_set.hpp), the COMAN-like robot in front of
 // each valve, the baseline (grasp on the detected circle) against the patch
 // affordances, judged by the standard and strict success criteria
-// (task/valve_evaluation.hpp).
+// (task/valve_evaluation.hpp). `--sets K` runs K such sets (consecutive
+// seeds) and adds them up: one set is 50 trials, and whether the patches
+// reach a given count on it is partly the draw.
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -32,6 +35,7 @@ struct MethodOutcome {
 };
 
 struct FrameOutcome {
+  std::uint64_t set_seed = 0;  ///< the seed of the frame's experiment set
   sim::ExperimentFrame frame;
   double ring_radius = 0, tube_radius = 0;
   MethodOutcome method[2];  ///< 0 baseline, 1 patches
@@ -81,15 +85,17 @@ MethodOutcome evaluate(ValveTask& task, const ValveScenario& s) {
 
 void write_csv(const std::string& path, const std::vector<FrameOutcome>& frames) {
   std::ofstream f(path);
-  f << "frame,valve,view,view_angle_deg,distance_m,ring_radius_m,tube_radius_m,method,detected,grasp,standard,strict,"
-       "centre_error_mm,normal_error_deg,radius_error_mm,refined_radius_error_mm,ring_distance_mm,radial_error_mm,"
+  f << "seed,frame,valve,view,view_angle_deg,distance_m,ring_radius_m,tube_radius_m,method,detected,grasp,standard,"
+       "strict,centre_error_mm,normal_error_deg,radius_error_mm,refined_radius_error_mm,ring_distance_mm,radial_error_mm,"
        "y_angle_deg,z_angle_deg,total_ms,failure\n";
   for (const FrameOutcome& o : frames) {
     for (int k = 0; k < 2; ++k) {
       const MethodOutcome& m = o.method[k];
       char line[1024];
-      std::snprintf(line, sizeof line, "%d,%d,%d,%g,%.4f,%.4f,%.4f,%s,%d,%d,%d,%d,%.3f,%.4f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,",
-                    o.frame.index, o.frame.valve, o.frame.view, o.frame.view_angle_deg, o.frame.distance_m,
+      std::snprintf(line, sizeof line,
+                    "%llu,%d,%d,%d,%g,%.4f,%.4f,%.4f,%s,%d,%d,%d,%d,%.3f,%.4f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,",
+                    static_cast<unsigned long long>(o.set_seed), o.frame.index, o.frame.valve, o.frame.view,
+                    o.frame.view_angle_deg, o.frame.distance_m,
                     o.ring_radius, o.tube_radius, kMethods[k], m.detected, m.grasp, m.standard, m.strict, m.centre_mm,
                     m.normal_deg, m.radius_mm, m.refined_radius_mm, 1000 * m.check.ring_distance_m,
                     1000 * m.check.radial_error_m, m.check.y_angle_deg, m.check.z_angle_deg, m.total_ms);
@@ -100,11 +106,14 @@ void write_csv(const std::string& path, const std::vector<FrameOutcome>& frames)
   }
 }
 
-/// Table 1: successes per viewpoint per method and criterion, plus medians.
+/// Table 1: successes per viewpoint per method and criterion, plus medians;
+/// `valves` is the trials per viewpoint (valves per set x sets).
 ordered_json summarise(const std::vector<FrameOutcome>& frames, const std::vector<double>& views, int valves,
-                       sim::ExperimentScenes scenes) {
+                       sim::ExperimentScenes scenes, std::uint64_t first_seed, int sets) {
   ordered_json j;
   j["scenes"] = sim::experiment_scenes_name(scenes);
+  j["seed"] = first_seed;
+  j["sets"] = sets;
   j["valves"] = valves;
   j["view_angles_deg"] = views;
   for (int k = 0; k < 2; ++k) {
@@ -142,8 +151,11 @@ ordered_json summarise(const std::vector<FrameOutcome>& frames, const std::vecto
 
 void print_table(const ordered_json& s, const std::vector<double>& views) {
   const int valves = s["valves"].get<int>();
-  std::printf("valve turning success (simulated Table 1, %s scenes), %d valves per viewpoint\n",
+  const int sets = s["sets"].get<int>();
+  std::printf("valve turning success (simulated Table 1, %s scenes), %d valves per viewpoint",
               s["scenes"].get<std::string>().c_str(), valves);
+  if (sets > 1) std::printf(" (%d sets)", sets);
+  std::printf("\n");
   std::printf("  %-18s", "viewpoint");
   for (const double a : views) std::printf(" %7.0f", a);
   std::printf("   total\n");
@@ -151,7 +163,10 @@ void print_table(const ordered_json& s, const std::vector<double>& views) {
     for (int k = 0; k < 2; ++k) {
       const ordered_json& m = s[kMethods[k]];
       std::printf("  %-8s %-9s", kMethods[k], crit);
-      for (const auto& w : m["per_view"]) std::printf(" %4d/%-2d", w[crit].get<int>(), valves);
+      for (const auto& w : m["per_view"]) {
+        const std::string cell = std::to_string(w[crit].get<int>()) + "/" + std::to_string(valves);
+        std::printf(" %7s", cell.c_str());
+      }
       std::printf("  %2d/%zu\n", m[crit].get<int>(), m["frames"].get<std::size_t>());
     }
   }
@@ -167,11 +182,12 @@ void print_table(const ordered_json& s, const std::vector<double>& views) {
 
 int run_experiment(int argc, char** argv) {
   ArgParser args("experiment",
-                 "experiment valves [--out DIR] [--seed N] [--scenes clean|plant-wall] [--progress] [--hand-radius R] "
-                 "[--turn-deg PHI]");
+                 "experiment valves [--out DIR] [--seed N] [--sets K] [--scenes clean|plant-wall] [--progress] "
+                 "[--hand-radius R] [--turn-deg PHI]");
   args.positional("NAME", "the experiment: valves (the paper's Table 1)", true);
   args.option("out", "DIR", "output folder for experiment.csv and experiment.json (created)", "cpatch-experiment")
       .option("seed", "N", "seed of the experiment set", "2016")
+      .option("sets", "K", "experiment sets to run, seeds N to N + K - 1, added up in the table, in [1, 100]", "1")
       .option("scenes", "KIND",
               "clean (the paper's: each valve alone on a wall, Kinect noise) or plant-wall (each valve on a plant "
               "wall: pipes, a bar in front, knobs, distractors, tilted axis, harsh noise)",
@@ -182,7 +198,8 @@ int run_experiment(int argc, char** argv) {
   if (*args.positional_value(0) != "valves")
     throw UsageError("unknown experiment '" + *args.positional_value(0) + "' (expected valves)");
   sim::ExperimentSetOptions eo;
-  eo.seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 1 << 30));
+  const auto first_seed = static_cast<std::uint64_t>(args.get_int("seed", 0, 1 << 30));
+  const int sets = args.get_int("sets", 1, 100);
   const std::string scenes = args.get("scenes");
   if (scenes == "plant-wall") {
     eo.scenes = sim::ExperimentScenes::kPlantWall;
@@ -205,25 +222,31 @@ int run_experiment(int argc, char** argv) {
   options.baseline = true;
   ValveTask baseline(make_coman_like_upper_body(), options);
   std::vector<FrameOutcome> frames;
-  for (int i = 0; i < eo.frame_count(); ++i) {
-    sim::ExperimentSetResult f = sim::make_experiment_frame(eo, i);
-    if (!f.ok()) throw std::runtime_error(f.message);
-    FrameOutcome o;
-    o.frame = std::move(f.frames.front());
-    sim::RenderOptions ro;
-    ro.seed = o.frame.render_seed;
-    ro.noise = o.frame.noise;
-    const ValveScenario s = make_valve_scenario(o.frame.scene, o.frame.T_world_sensor, ro, 0);
-    if (!s.ok()) throw std::runtime_error("experiment frame " + std::to_string(i) + ": " + s.render.message);
-    o.ring_radius = s.truth.valves[0].ring_radius_m;
-    o.tube_radius = s.truth.valves[0].tube_radius_m;
-    o.method[0] = evaluate(baseline, s);
-    o.method[1] = evaluate(patches, s);
-    if (progress) std::fprintf(stderr, "\rexperiment: frame %d/%d", i + 1, eo.frame_count());
-    frames.push_back(std::move(o));
+  const int total = sets * eo.frame_count();
+  for (int set = 0; set < sets; ++set) {
+    eo.seed = first_seed + static_cast<std::uint64_t>(set);
+    for (int i = 0; i < eo.frame_count(); ++i) {
+      sim::ExperimentSetResult f = sim::make_experiment_frame(eo, i);
+      if (!f.ok()) throw std::runtime_error(f.message);
+      FrameOutcome o;
+      o.set_seed = eo.seed;
+      o.frame = std::move(f.frames.front());
+      sim::RenderOptions ro;
+      ro.seed = o.frame.render_seed;
+      ro.noise = o.frame.noise;
+      const ValveScenario s = make_valve_scenario(o.frame.scene, o.frame.T_world_sensor, ro, 0);
+      if (!s.ok()) throw std::runtime_error("experiment frame " + std::to_string(i) + ": " + s.render.message);
+      o.ring_radius = s.truth.valves[0].ring_radius_m;
+      o.tube_radius = s.truth.valves[0].tube_radius_m;
+      o.method[0] = evaluate(baseline, s);
+      o.method[1] = evaluate(patches, s);
+      frames.push_back(std::move(o));
+      if (progress) std::fprintf(stderr, "\rexperiment: frame %zu/%d", frames.size(), total);
+    }
   }
   if (progress) std::fprintf(stderr, "\n");
-  const ordered_json summary = summarise(frames, eo.view_angles_deg, eo.valve_count, eo.scenes);
+  const int trials_per_view = eo.valve_count * sets;
+  const ordered_json summary = summarise(frames, eo.view_angles_deg, trials_per_view, eo.scenes, first_seed, sets);
   write_csv((dir / "experiment.csv").string(), frames);
   std::string why;
   if (!write_json_file((dir / "experiment.json").string(), summary, &why)) {
@@ -240,7 +263,7 @@ int run_experiment(int argc, char** argv) {
       series.push_back(b);
     }
   }
-  if (!write_bar_chart_png(groups, series, eo.valve_count, "valve turning successes per viewpoint",
+  if (!write_bar_chart_png(groups, series, trials_per_view, "valve turning successes per viewpoint",
                            (dir / "experiment.png").string(), &why)) {
     std::fprintf(stderr, "cpatch experiment: %s\n", why.c_str());
     return 1;

@@ -64,6 +64,7 @@ foreach(bad "valve" "valve|${out}/valve.pcd" "valve|${out}/valve.pcd|--out|x.jso
             "valve|${out}/valve.pcd|--out|x.json|--bogus" "valve|${out}/valve.pcd|--out|x.json|--approach|sideways"
             "experiment|valves|--approach|face-on" "demo|--seed|-3" "demo|--hand-radius|-1" "demo|extra"
             "experiment" "experiment|tables" "experiment|valves|--baseline" "experiment|valves|--scenes|garden"
+            "experiment|valves|--sets|0" "experiment|valves|--sets|101"
             "grasp" "grasp|x.pcd")
   string(REGEX REPLACE "[^A-Za-z0-9]+" "_" bad_name "${bad}")
   string(REPLACE "${out}" "" bad_name "${bad_name}")
@@ -77,14 +78,19 @@ foreach(cmd valve demo experiment grasp)
 endforeach()
 
 # experiment: both kinds of scene, end to end. Measured patches standard
-# successes: 47/50 clean, 38/50 plant-wall; each bound is one under.
-foreach(scenes_min "clean|46" "plant-wall|37")
+# successes (seed 2016): 47/50 clean, 46/50 plant-wall; each bound is one under.
+foreach(scenes_min "clean|46" "plant-wall|45")
   string(REPLACE "|" ";" pair "${scenes_min}")
   list(GET pair 0 scenes)
   list(GET pair 1 min)
   cli_task_test(experiment_${scenes} ${CMAKE_COMMAND} -DTOOL=${tool} "-DDIR=${out}/experiment_${scenes}"
                 -DSCENES=${scenes} -DMIN_PATCHES=${min} -P "${checks}/check_experiment.cmake")
 endforeach()
+
+# experiment --sets: two sets added up (seeds 2017 and 2018, clean walls).
+# Measured: 92/100 patches standard successes; the bound is two under.
+cli_task_test(experiment_two_sets ${CMAKE_COMMAND} -DTOOL=${tool} "-DDIR=${out}/experiment_two_sets" -DSCENES=clean
+              -DSEED=2017 -DSETS=2 -DMIN_PATCHES=90 -P "${checks}/check_experiment.cmake")
 
 # demo: runs in a temporary directory with no arguments but --out.
 cli_task_test(demo_outputs ${CMAKE_COMMAND} -DTOOL=${tool} "-DDIR=${out}/demo"

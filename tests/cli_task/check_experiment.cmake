@@ -1,12 +1,42 @@
-# Runs `cpatch experiment valves --scenes SCENES --out DIR` and checks it as
-# a user would: exit 0, no stderr (not a terminal: no progress), the table
-# on stdout naming the scenes, the three files written, and experiment.json
-# with the scenes and at least MIN_PATCHES standard successes for the patches.
+# Runs `cpatch experiment valves --scenes SCENES --out DIR [--seed SEED
+# --sets SETS]` and checks it as a user would: exit 0, no stderr (not a
+# terminal: no progress), the table on stdout naming the scenes, the three
+# files written, and experiment.json with the scenes, 50 frames a set and at
+# least MIN_PATCHES standard successes for the patches. With SETS, the CSV
+# must hold frames of each set's seed and the table count out of 10 x SETS.
 file(REMOVE_RECURSE "${DIR}")
 include("${CMAKE_CURRENT_LIST_DIR}/../support/run_cli.cmake")
-run_cli_expecting_success(out "${TOOL}" experiment valves --scenes "${SCENES}" --out "${DIR}")
+if(NOT DEFINED SETS)
+  set(SETS 1)
+  set(set_args "")
+else()
+  set(set_args --seed ${SEED} --sets ${SETS})
+endif()
+run_cli_expecting_success(out "${TOOL}" experiment valves --scenes "${SCENES}" --out "${DIR}" ${set_args})
 if(NOT out MATCHES "simulated Table 1, ${SCENES} scenes" OR NOT out MATCHES "patches  standard")
   message(FATAL_ERROR "unexpected table: ${out}")
+endif()
+math(EXPR trials "10 * ${SETS}")
+math(EXPR expected_frames "50 * ${SETS}")
+if(SETS GREATER 1)
+  if(NOT out MATCHES "${trials} valves per viewpoint \\(${SETS} sets\\)" OR NOT out MATCHES "/${trials} ")
+    message(FATAL_ERROR "the table does not count out of ${trials}:\n${out}")
+  endif()
+  file(STRINGS "${DIR}/experiment.csv" rows)
+  math(EXPR last_set "${SETS} - 1")
+  foreach(k RANGE ${last_set})
+    math(EXPR seed "${SEED} + ${k}")
+    list(FILTER rows EXCLUDE REGEX "^${seed},")
+  endforeach()
+  list(LENGTH rows left)
+  if(NOT left EQUAL 1)  # the header
+    message(FATAL_ERROR "experiment.csv: ${left} rows (header included) not of seeds ${SEED}..+${last_set}")
+  endif()
+  file(STRINGS "${DIR}/experiment.csv" rows REGEX "^${SEED},")
+  list(LENGTH rows first_rows)
+  if(NOT first_rows EQUAL 100)  # 50 frames x 2 methods
+    message(FATAL_ERROR "experiment.csv: ${first_rows} rows of seed ${SEED}, expected 100")
+  endif()
 endif()
 foreach(f experiment.csv experiment.json experiment.png)
   if(NOT EXISTS "${DIR}/${f}")
@@ -17,10 +47,11 @@ file(READ "${DIR}/experiment.json" json)
 string(JSON scenes GET "${json}" scenes)
 string(JSON frames GET "${json}" patches frames)
 string(JSON standard GET "${json}" patches standard)
-if(NOT scenes STREQUAL "${SCENES}" OR NOT frames EQUAL 50)
-  message(FATAL_ERROR "experiment.json: scenes '${scenes}', ${frames} frames")
+string(JSON sets GET "${json}" sets)
+if(NOT scenes STREQUAL "${SCENES}" OR NOT frames EQUAL expected_frames OR NOT sets EQUAL SETS)
+  message(FATAL_ERROR "experiment.json: scenes '${scenes}', ${frames} frames, ${sets} sets")
 endif()
 if(standard LESS MIN_PATCHES)
-  message(FATAL_ERROR "patches: ${standard}/50 standard successes, expected at least ${MIN_PATCHES}:\n${out}")
+  message(FATAL_ERROR "patches: ${standard}/${expected_frames} standard successes, expected at least ${MIN_PATCHES}:\n${out}")
 endif()
 message(STATUS "${out}")
