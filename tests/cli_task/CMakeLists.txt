@@ -64,11 +64,17 @@ foreach(bad "valve" "valve|${out}/valve.pcd" "valve|${out}/valve.pcd|--out|x.jso
             "valve|${out}/valve.pcd|--out|x.json|--bogus" "valve|${out}/valve.pcd|--out|x.json|--approach|sideways"
             "experiment|valves|--approach|face-on" "demo|--seed|-3" "demo|--hand-radius|-1" "demo|extra"
             "experiment" "experiment|tables" "experiment|valves|--baseline" "experiment|valves|--scenes|garden"
-            "experiment|valves|--sets|0" "experiment|valves|--sets|101"
             "grasp" "grasp|x.pcd")
-  string(REGEX REPLACE "[^A-Za-z0-9]+" "_" bad_name "${bad}")
-  string(REPLACE "${out}" "" bad_name "${bad_name}")
-  cli_task_test(usage${bad_name} ${CMAKE_COMMAND} -DTOOL=${tool} "-DARGS=${bad}" -P "${error_check}")
+  # The name leaves out the build directory, so it is the same in every build.
+  string(REPLACE "${out}/" "" bad_name "${bad}")
+  string(REGEX REPLACE "[^A-Za-z0-9]+" "_" bad_name "${bad_name}")
+  cli_task_test(usage_${bad_name} ${CMAKE_COMMAND} -DTOOL=${tool} "-DARGS=${bad}" -P "${error_check}")
+endforeach()
+
+# An out-of-range or malformed --sets names the option.
+foreach(bad "0" "101" "x")
+  cli_task_test(usage_experiment_valves_sets_${bad} ${CMAKE_COMMAND} -DTOOL=${tool}
+                "-DARGS=experiment|valves|--sets|${bad}" "-DEXPECT_ERROR=option --sets" -P "${error_check}")
 endforeach()
 
 # --help of each command: exit 0, the synopsis on stdout.

@@ -32,7 +32,9 @@ if(TARGET cpatch_tool)
   foreach(bad "--scene|moon" "--scene|experiment:50" "--scene|experiment:x" "--scene|plant-experiment:-1"
               "--scene|plant-experiment:" "--seed|-1" "--seed|1.5"
               "--noise|loud" "--out|${render_out}/missing/dir" "--bogus")
-    string(REGEX REPLACE "[^A-Za-z0-9]+" "_" bad_name "${bad}")
+    # The name leaves out the build directory, so it is the same in every build.
+    string(REPLACE "${render_out}/" "" bad_name "${bad}")
+    string(REGEX REPLACE "[^A-Za-z0-9]+" "_" bad_name "${bad_name}")
     add_test(NAME sim.tool.render_rejects${bad_name}
              COMMAND ${CMAKE_COMMAND} -DTOOL=$<TARGET_FILE:cpatch_tool> "-DARGS=render|${bad}"
                      -P "${PROJECT_SOURCE_DIR}/tests/support/expect_cli_error.cmake")

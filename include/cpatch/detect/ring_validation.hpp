@@ -103,7 +103,7 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
   detail::tangent_basis(c.normal, &t1, &t2);
   auto& sectors = s.sectors;
   // The tests of one point from its offsets (the scalar bookkeeping after
-  // the arithmetic, which runs four points at a time below).
+  // the arithmetic, which runs kPointLanes points at a time below).
   auto tally = [&](std::size_t i, double h, double qx, double qy, double qz, double rho, double e, double tol_i) {
     if (is_ring) is_ring[i] = 0;
     if (h < -tol.slab_height || h > front || rho > outer) return;
