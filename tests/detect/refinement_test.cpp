@@ -107,13 +107,14 @@ double scalar_torus_residual(const Vec3d& p, const Vec3d& c, const Vec3d& n, con
   const double rho = std::max(q.norm(), 1e-12);
   const double e = rho - R;
   const double s = std::max(std::sqrt(h * h + e * e), 1e-12);
-  *g = (h * n + (e / rho) * q) / s;
+  const double inv_rho = 1.0 / rho, inv_s = 1.0 / s;  // the quotients through two reciprocals, as in the lanes
+  *g = (h * n + (e * inv_rho) * q) * inv_s;
   const double sign = visible_half && g->dot(p) > 0 ? -1.0 : 1.0;
-  const double tilt = sign * h * R / (rho * s);
+  const double tilt = sign * h * R * (inv_rho * inv_s);
   J->template head<3>() = -sign * g->transpose();
   (*J)(3) = tilt * d.dot(t1);
   (*J)(4) = tilt * d.dot(t2);
-  (*J)(5) = -sign * e / s;
+  (*J)(5) = -sign * e * inv_s;
   if constexpr (N == 7) (*J)(6) = -1.0;
   *g *= sign;
   return sign * s - a;
@@ -122,7 +123,8 @@ double scalar_torus_residual(const Vec3d& p, const Vec3d& c, const Vec3d& n, con
 // The two-lane torus residual computes, in each lane, the plain
 // residual's expressions in the same order: residual, Jacobian row and
 // point gradient equal the plain ones exactly, for both tube models and
-// both parameter counts; and one point alone (eval) gives the same.
+// both parameter counts; and one point alone (eval) gives the same, and
+// so does the residual without the Jacobian (residual2, a trial's cost).
 template <int N>
 void expect_lanes_equal_scalar(bool visible_half) {
   const Circle3d ring{Vec3d(0.05, -0.1, 1.4), Vec3d(0.2, -0.1, -1).normalized(), 0.12};
@@ -134,6 +136,8 @@ void expect_lanes_equal_scalar(bool visible_half) {
   for (std::size_t i = 0; i + 1 < pts.size(); i += 2) {
     detail::Lane2 J2[N], g2[3];
     const detail::Lane2 r2 = pr.eval2(i, J2, g2);
+    detail::Lane2 g_only[3];
+    const detail::Lane2 r_only = pr.residual2(i, g_only);
     for (int lane = 0; lane < 2; ++lane) {
       Eigen::Matrix<double, 1, N> J;
       Vec3d g;
@@ -141,6 +145,8 @@ void expect_lanes_equal_scalar(bool visible_half) {
       const double r = scalar_torus_residual<N>(pts[j].cast<double>(), pr.c, pr.n, pr.t1, pr.t2, pr.R, pr.a, &J, &g,
                                                 visible_half);
       ASSERT_EQ(r2[lane], r) << "point " << j;
+      ASSERT_EQ(r_only[lane], r) << "point " << j;
+      for (int k = 0; k < 3; ++k) ASSERT_EQ(g_only[k][lane], g(k)) << "point " << j << " gradient " << k;
       for (int k = 0; k < N; ++k) ASSERT_EQ(J2[k][lane], J(k)) << "point " << j << " column " << k;
       for (int k = 0; k < 3; ++k) ASSERT_EQ(g2[k][lane], g(k)) << "point " << j << " gradient " << k;
       Eigen::Matrix<double, 1, N> J1;
@@ -157,6 +163,27 @@ TEST(RefineTorus, TwoLaneResidualEqualsTheScalarOne) {
   expect_lanes_equal_scalar<6>(true);
   expect_lanes_equal_scalar<7>(false);
   expect_lanes_equal_scalar<7>(true);
+}
+
+// The two-lane losses give each lane the one-point cost and weight
+// exactly, for every loss, on both sides of Huber's corner and on it.
+TEST(RefineTorus, TwoLaneLossEqualsTheScalarOne) {
+  const double k = 2.0;
+  const double us[] = {0.0, 0.5, -1.5, 2.0, -2.0, 2.0000001, -3.0, 40.0, -1e6};
+  for (RobustLoss loss : {RobustLoss::kNone, RobustLoss::kHuber, RobustLoss::kCauchy}) {
+    for (double u0 : us) {
+      for (double u1 : us) {
+        detail::Lane2 w;
+        const detail::Lane2 u(u0, u1);
+        const detail::Lane2 cost = detail::loss_cost2(loss, u, k, &w);
+        for (int lane = 0; lane < 2; ++lane) {
+          EXPECT_EQ(cost[lane], detail::loss_cost(loss, u[lane], k)) << int(loss) << " u " << u[lane];
+          EXPECT_EQ(w[lane], detail::loss_weight(loss, u[lane], k)) << int(loss) << " u " << u[lane];
+        }
+        EXPECT_EQ(detail::loss_cost2(loss, u, k, nullptr)[0], cost[0]);  // no weight wanted: the same cost
+      }
+    }
+  }
 }
 
 // An odd point count ends on the scalar path: the fit of n and n - 1

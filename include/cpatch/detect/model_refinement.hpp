@@ -173,10 +173,29 @@ inline std::vector<RefinementOptions::PointNoise>& point_noise_scratch() {
 /// the same computation with both lanes holding it.
 using Lane2 = Eigen::Array2d;
 
+/// Per lane, a < b ? then : otherwise, in packets. Eigen 3.4's select()
+/// goes lane by lane and writes each lane through memory, and the packet
+/// read back after it stalls: that stall was a third of the torus
+/// residual's time.
+inline Lane2 select_lt(const Lane2& a, const Lane2& b, const Lane2& then, const Lane2& otherwise) {
+  namespace ei = Eigen::internal;
+  using Packet = ei::packet_traits<double>::half;  // two doubles where the target has them
+  constexpr int kStep = int(sizeof(Packet) / sizeof(double));
+  static_assert(2 % kStep == 0, "a Lane2 holds whole packets");
+  Lane2 out;
+  for (int i = 0; i < 2; i += kStep) {
+    const Packet mask = ei::pcmp_lt(ei::ploadu<Packet>(a.data() + i), ei::ploadu<Packet>(b.data() + i));
+    ei::pstoreu(out.data() + i,
+                ei::pselect(mask, ei::ploadu<Packet>(then.data() + i), ei::ploadu<Packet>(otherwise.data() + i)));
+  }
+  return out;
+}
+
 /// Torus or circle (a = 0) residual of two points (lane j: point j):
-/// returns the residuals and fills their Jacobian rows over
-/// (c, n tilt t1 t2, R [, a]) and their point gradients g.
-template <int N>
+/// returns the residuals and fills their point gradients g and, with
+/// kJacobian, their Jacobian rows over (c, n tilt t1 t2, R [, a]). A trial
+/// step's cost needs no Jacobian, and most trials of these fits are rejected.
+template <int N, bool kJacobian = true>
 Lane2 torus_residual2(const Lane2 (&p)[3], const Vec3d& c, const Vec3d& n, const Vec3d& t1, const Vec3d& t2, double R,
                       double a, Lane2 (&J)[N], Lane2 (&g)[3], bool visible_half) {
   const Lane2 dx = p[0] - c.x(), dy = p[1] - c.y(), dz = p[2] - c.z();
@@ -185,27 +204,49 @@ Lane2 torus_residual2(const Lane2 (&p)[3], const Vec3d& c, const Vec3d& n, const
   const Lane2 rho = ((qx * qx + qy * qy) + qz * qz).sqrt().max(1e-12);
   const Lane2 e = rho - R;
   const Lane2 s = (h * h + e * e).sqrt().max(1e-12);
-  const Lane2 er = e / rho;
-  g[0] = (h * n.x() + er * qx) / s;
-  g[1] = (h * n.y() + er * qy) / s;
-  g[2] = (h * n.z() + er * qz) / s;
+  // Two reciprocals for the six quotients below: a division takes as long
+  // as several multiplications.
+  const Lane2 inv_rho = rho.inverse(), inv_s = s.inverse();
+  const Lane2 er = e * inv_rho;
+  g[0] = (h * n.x() + er * qx) * inv_s;
+  g[1] = (h * n.y() + er * qy) * inv_s;
+  g[2] = (h * n.z() + er * qz) * inv_s;
   // Beyond the centre circle as seen from the sensor: signed distance -s.
   Lane2 sign = Lane2::Ones();
-  if (visible_half) sign = (((g[0] * p[0] + g[1] * p[1]) + g[2] * p[2]) > 0.0).select(Lane2::Constant(-1.0), sign);
-  const Lane2 tilt = sign * h * R / (rho * s);
-  J[0] = -sign * g[0];
-  J[1] = -sign * g[1];
-  J[2] = -sign * g[2];
-  J[3] = tilt * ((dx * t1.x() + dy * t1.y()) + dz * t1.z());
-  J[4] = tilt * ((dx * t2.x() + dy * t2.y()) + dz * t2.z());
-  J[5] = -sign * e / s;
-  if constexpr (N == 7) J[6] = Lane2::Constant(-1.0);
+  if (visible_half) sign = select_lt(Lane2::Zero(), (g[0] * p[0] + g[1] * p[1]) + g[2] * p[2], -sign, sign);
+  if constexpr (kJacobian) {
+    const Lane2 tilt = sign * h * R * (inv_rho * inv_s);
+    J[0] = -sign * g[0];
+    J[1] = -sign * g[1];
+    J[2] = -sign * g[2];
+    J[3] = tilt * ((dx * t1.x() + dy * t1.y()) + dz * t1.z());
+    J[4] = tilt * ((dx * t2.x() + dy * t2.y()) + dz * t2.z());
+    J[5] = -sign * e * inv_s;
+    if constexpr (N == 7) J[6] = Lane2::Constant(-1.0);
+  }
   for (Lane2& gk : g) gk *= sign;
   return sign * s - a;
 }
 
-/// Problems that evaluate two points at once (`eval2`) take the two-lane
-/// path of levenberg_marquardt.
+/// Huber's or no loss on two standardised residuals u at once: their
+/// costs and, with w, their IRLS weights, the same values as loss_cost and
+/// loss_weight. Cauchy's goes lane by lane.
+inline Lane2 loss_cost2(RobustLoss loss, const Lane2& u, double k, Lane2* w) {
+  if (loss == RobustLoss::kCauchy) {
+    if (w) *w = Lane2(loss_weight(loss, u[0], k), loss_weight(loss, u[1], k));
+    return Lane2(loss_cost(loss, u[0], k), loss_cost(loss, u[1], k));
+  }
+  if (loss == RobustLoss::kNone) {
+    if (w) w->setOnes();
+    return 0.5 * u * u;
+  }
+  const Lane2 a = u.abs(), kk = Lane2::Constant(k);  // outside the quadratic part where k < |u|
+  if (w) *w = select_lt(kk, a, k / a, Lane2::Ones());
+  return select_lt(kk, a, k * (a - 0.5 * k), 0.5 * u * u);
+}
+
+/// Problems that evaluate two points at once (`eval2`, and `residual2`
+/// without the Jacobian) take the two-lane path of levenberg_marquardt.
 template <typename Problem, typename = void>
 struct HasEval2 : std::false_type {};
 template <typename Problem>
@@ -234,19 +275,19 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
       for (Lane2& v : accr) v.setZero();
       for (; i + 1 < count; i += 2) {
         Lane2 J2[N], g2[3];
-        const Lane2 r = pr.eval2(i, J2, g2);
+        const Lane2 r = jtj ? pr.eval2(i, J2, g2) : pr.residual2(i, g2);
         const RefinementOptions::PointNoise &n0 = noise[i], &n1 = noise[i + 1];
         const Lane2 c = (g2[0] * Lane2(n0.ray.x(), n1.ray.x()) + g2[1] * Lane2(n0.ray.y(), n1.ray.y())) +
                         g2[2] * Lane2(n0.ray.z(), n1.ray.z());
         const Lane2 var = Lane2(n0.lateral, n1.lateral) + Lane2(n0.excess, n1.excess) * c * c;
-        const Lane2 sigma = var.sqrt();
-        const Lane2 u = r / sigma;
-        cost += loss_cost(o.loss, u[0], o.huber_sigmas);
-        cost += loss_cost(o.loss, u[1], o.huber_sigmas);
+        const Lane2 inv_sigma = var.sqrt().inverse();
+        const Lane2 u = r * inv_sigma;
+        Lane2 loss_w;
+        const Lane2 costs = loss_cost2(o.loss, u, o.huber_sigmas, jtj ? &loss_w : nullptr);
+        cost += costs[0];
+        cost += costs[1];
         if (!jtj) continue;
-        const Lane2 w =
-            Lane2(loss_weight(o.loss, u[0], o.huber_sigmas), loss_weight(o.loss, u[1], o.huber_sigmas)) /
-            (sigma * sigma);
+        const Lane2 w = loss_w * (inv_sigma * inv_sigma);
         Lane2 wj[N];
         for (int row = 0; row < N; ++row) wj[row] = w * J2[row];
         int k = 0;
@@ -332,9 +373,9 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
   double sum2 = 0;
   std::size_t i = 0;
   if constexpr (HasEval2<Problem>::value) {
-    Lane2 J2[N], g2[3];
+    Lane2 g2[3];
     for (; i + 1 < count; i += 2) {
-      const Lane2 r = prob->eval2(i, J2, g2);
+      const Lane2 r = prob->residual2(i, g2);
       sum2 += r[0] * r[0];
       sum2 += r[1] * r[1];
     }
@@ -367,9 +408,21 @@ struct TorusProblem {
   }
   /// Points i and i + 1.
   Lane2 eval2(std::size_t i, Lane2 (&J)[N], Lane2 (&g)[3]) const {
-    const Vec3f &p0 = pts[i], &p1 = pts[i + 1];
-    const Lane2 p[3] = {Lane2(p0.x(), p1.x()), Lane2(p0.y(), p1.y()), Lane2(p0.z(), p1.z())};
+    Lane2 p[3];
+    load_pair(i, p);
     return torus_residual2<N>(p, c, n, t1, t2, R, a, J, g, visible_half);
+  }
+  /// eval2 without the Jacobian.
+  Lane2 residual2(std::size_t i, Lane2 (&g)[3]) const {
+    Lane2 p[3], unused[N];
+    load_pair(i, p);
+    return torus_residual2<N, false>(p, c, n, t1, t2, R, a, unused, g, visible_half);
+  }
+  void load_pair(std::size_t i, Lane2 (&p)[3]) const {
+    const Vec3f &p0 = pts[i], &p1 = pts[i + 1];
+    p[0] = Lane2(p0.x(), p1.x());
+    p[1] = Lane2(p0.y(), p1.y());
+    p[2] = Lane2(p0.z(), p1.z());
   }
   void apply(const Eigen::Matrix<double, N, 1>& d) {
     c += d.template head<3>();
