@@ -337,6 +337,69 @@ TEST(ClusterModels, BadInput) {
   EXPECT_EQ(e.planes.size(), 1u);
 }
 
+// The winner's inliers (ransac_inliers -> select_inliers) are decided in
+// float lanes away from the threshold and in double near it: the same
+// points as the double test one at a time, on rings from 0.5 to 3 m with
+// Method I's tolerances there and with most points placed within half a
+// percent of the threshold, for every length of a short last step. The
+// float scores stay well inside the band that sends a point to double.
+TEST(ClusterModels, RayCircleInlierSelectionIsTheDoubleOne) {
+  detail::SplitMix64 rng(11);
+  for (const double z : {0.5, 1.2, 2.0, 3.0}) {
+    const Circle3d c{Vec3d(0.3 * (rng.uniform() - 0.5), 0.2 * (rng.uniform() - 0.5), z),
+                     Vec3d(0.4 * (rng.uniform() - 0.5), 0.4 * (rng.uniform() - 0.5), -1).normalized(), 0.07 + 0.13 * rng.uniform()};
+    const double tl = 0.03 + 3 * 0.0006 * z, ta = 0.03 + 3 * 0.004 * z * z;
+    detail::RayCircleModel m;
+    m.inv_lateral2 = 1.0 / (tl * tl);
+    m.inv_axial2 = 1.0 / (ta * ta);
+    Vec3d t1, t2;
+    detail::tangent_basis(c.normal, &t1, &t2);
+    std::vector<Vec3f> pts;
+    for (int i = 0; i < 3001; ++i) {
+      const double ang = 2 * kPi<double> * rng.uniform();
+      const Vec3d on = c.centre + c.radius * (std::cos(ang) * t1 + std::sin(ang) * t2);
+      Vec3d off(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+      // Nine in ten within half a percent of the threshold (score 1), half
+      // of them as near as float's rounding; the rest anywhere up to 4.
+      const double spread = i % 2 ? 0.01 : 1e-5;
+      const double target = i % 10 ? 1.0 + spread * (rng.uniform() - 0.5) : 4.0 * rng.uniform();
+      std::vector<Vec3f> one(1);
+      m.points = one;
+      for (int k = 0; k < 4; ++k) {  // the score goes about with |off|^2
+        one[0] = (on + off).cast<float>();
+        off *= std::sqrt(target / std::max(m.squared_distance(c, 0), 1e-12));
+      }
+      pts.push_back((on + off).cast<float>());
+    }
+    m.points = pts;
+    std::size_t near_threshold = 0;
+    float worst = 0;
+    for (std::size_t i = 0; i < pts.size(); i += detail::kPointLanes) {
+      detail::PointLanes p;
+      detail::load_point_lanes(pts, nullptr, pts.size(), i, &p);
+      const detail::PointLane d2 = m.squared_distance(c, p.x, p.y, p.z);
+      for (int j = 0, lanes = detail::valid_lanes(pts.size(), i); j < lanes; ++j) {
+        const double exact_d2 = m.squared_distance(c, i + std::size_t(j));
+        worst = std::max(worst, float(std::abs(d2[j] - exact_d2) / std::max(exact_d2, 1e-3)));
+        near_threshold += std::abs(exact_d2 - 1.0) < 0.005 ? 1 : 0;
+      }
+    }
+    EXPECT_LT(worst, 1e-3) << "float score error at " << z << " m";
+    EXPECT_GT(near_threshold, 1500u) << z;
+    for (std::size_t n : {pts.size(), pts.size() - 1, pts.size() - 2, pts.size() - 3}) {
+      m.points = Span<const Vec3f>(pts.data(), n);
+      std::vector<std::uint32_t> one_at_a_time, selected;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (m.inlier(c, i, 1.0)) one_at_a_time.push_back(std::uint32_t(i));
+      }
+      ransac_inliers(m, c, 1.0, &selected);
+      EXPECT_EQ(selected, one_at_a_time) << z << " m, " << n << " points";
+      EXPECT_GT(one_at_a_time.size(), n / 4) << z;  // both sides of the threshold were tested
+      EXPECT_LT(one_at_a_time.size(), 3 * n / 4) << z;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace cpatch
 

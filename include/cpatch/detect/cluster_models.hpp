@@ -296,6 +296,31 @@ struct RayCircleModel : PointModelBase {
     }
     return inliers;
   }
+  /// The points within `threshold` of c, ascending (ransac_inliers,
+  /// ransac.hpp): the inliers in double, as inlier() selects them, at
+  /// count_inliers' speed. Float lanes decide every point whose score lies
+  /// more than kExactBand (relative) from the threshold, far more than
+  /// float's error in it (about 1e-5 relative: the ray split loses up to
+  /// the tolerances' ratio squared, 16 at 3 m); double decides the rest.
+  /// One at a time in double it was 7 % of Method I's time on plant walls.
+  void select_inliers(const Shape& c, double threshold, std::vector<std::uint32_t>* out) const {
+    constexpr double kExactBand = 0.01;
+    const double limit = threshold * threshold;
+    const float surely_in = float(limit * (1 - kExactBand)), maybe_in = float(limit * (1 + kExactBand));
+    out->clear();
+    const std::size_t n = points.size();
+    for (std::size_t k = 0; k < n; k += detail::kPointLanes) {
+      detail::PointLanes p;
+      detail::load_point_lanes(points, nullptr, n, k, &p);
+      const detail::PointLane d2 = squared_distance(c, p.x, p.y, p.z);
+      for (int j = 0, lanes = detail::valid_lanes(n, k); j < lanes; ++j) {
+        const std::size_t i = k + std::size_t(j);
+        if (d2[j] < surely_in || (d2[j] <= maybe_in && squared_distance(c, i) <= limit)) {
+          out->push_back(static_cast<std::uint32_t>(i));
+        }
+      }
+    }
+  }
   /// The distance of point (x, y, z) to circle c in tolerances, squared:
   /// T is double, or an Eigen array of several points (count_inliers:
   /// PointLane). No branch: on the axis (rho = 0) q = 0, and at the sensor

@@ -119,6 +119,13 @@ std::size_t count_inliers(const Model& model, const typename Model::Shape& shape
   }
 }
 
+template <typename Model, typename = void>
+struct has_inlier_selection : std::false_type {};
+template <typename Model>
+struct has_inlier_selection<Model, std::void_t<decltype(std::declval<const Model&>().select_inliers(
+                                       std::declval<const typename Model::Shape&>(), 0.0,
+                                       static_cast<std::vector<std::uint32_t>*>(nullptr)))>> : std::true_type {};
+
 }  // namespace detail
 
 template <typename Shape>
@@ -196,10 +203,15 @@ RansacResult<typename Model::Shape> ransac(const Model& model, const RansacOptio
   return r;
 }
 
-/// Indices of the points within `threshold` of `shape`.
+/// Indices of the points within `threshold` of `shape`, ascending. A model
+/// may select them itself (`select_inliers`), the same points faster.
 template <typename Model>
 void ransac_inliers(const Model& model, const typename Model::Shape& shape, double threshold,
                     std::vector<std::uint32_t>* out) {
+  if constexpr (detail::has_inlier_selection<Model>::value) {
+    model.select_inliers(shape, threshold, out);
+    return;
+  }
   out->clear();
   for (std::size_t i = 0; i < model.size(); ++i) {
     if (detail::is_inlier(model, shape, i, threshold)) out->push_back(static_cast<std::uint32_t>(i));
