@@ -326,7 +326,7 @@ struct RayCircleModel : PointModelBase {
   /// PointLane). No branch: on the axis (rho = 0) q = 0, and at the sensor
   /// (range2 = 0) e . x = 0.
   template <typename T>
-  T squared_distance(const Shape& c, const T& x, const T& y, const T& z) const {
+  EIGEN_ALWAYS_INLINE T squared_distance(const Shape& c, const T& x, const T& y, const T& z) const {
     using std::sqrt;
     using S = typename detail::LaneScalar<T>::type;
     const S tiny = detail::lane_tiny<T>();
