@@ -235,7 +235,8 @@ int run_experiment(int argc, char** argv) {
       ro.seed = o.frame.render_seed;
       ro.noise = o.frame.noise;
       const ValveScenario s = make_valve_scenario(o.frame.scene, o.frame.T_world_sensor, ro, 0);
-      if (!s.ok()) throw std::runtime_error("experiment frame " + std::to_string(i) + ": " + s.render.message);
+      if (!s.ok()) throw std::runtime_error("experiment seed " + std::to_string(eo.seed) + " frame " + std::to_string(i) + ": " +
+                                 s.render.message);
       o.ring_radius = s.truth.valves[0].ring_radius_m;
       o.tube_radius = s.truth.valves[0].tube_radius_m;
       o.method[0] = evaluate(baseline, s);

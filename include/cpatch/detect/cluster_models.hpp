@@ -288,12 +288,7 @@ struct RayCircleModel : PointModelBase {
   std::size_t count_inliers(const Shape& c, const std::uint32_t* idx, std::size_t n, double threshold) const {
     const float limit = float(threshold * threshold);
     std::size_t inliers = 0;
-    for (std::size_t k = 0; k < n; k += detail::kPointLanes) {
-      detail::PointLanes p;
-      detail::load_point_lanes(points, idx, n, k, &p);
-      const detail::PointLane d2 = squared_distance(c, p.x, p.y, p.z);
-      for (int j = 0, lanes = detail::valid_lanes(n, k); j < lanes; ++j) inliers += d2[j] <= limit ? 1 : 0;
-    }
+    for_each_lane_score(c, idx, n, [&](std::size_t, float d2) { inliers += d2 <= limit ? 1 : 0; });
     return inliers;
   }
   /// The points within `threshold` of c, ascending (ransac_inliers,
@@ -308,17 +303,23 @@ struct RayCircleModel : PointModelBase {
     const double limit = threshold * threshold;
     const float surely_in = float(limit * (1 - kExactBand)), maybe_in = float(limit * (1 + kExactBand));
     out->clear();
-    const std::size_t n = points.size();
+    for_each_lane_score(c, nullptr, points.size(), [&](std::size_t i, float d2) {
+      if (d2 < surely_in || (d2 <= maybe_in && squared_distance(c, i) <= limit)) {
+        out->push_back(static_cast<std::uint32_t>(i));
+      }
+    });
+  }
+  /// Calls visit(k, score) for k in [0, n): the float squared distance of
+  /// point idx[k] (of point k when idx is null), kPointLanes points at a
+  /// time. Inlined with its visitor: it is RANSAC's scoring loop.
+  template <typename Visit>
+  EIGEN_ALWAYS_INLINE void for_each_lane_score(const Shape& c, const std::uint32_t* idx, std::size_t n,
+                                               Visit&& visit) const {
     for (std::size_t k = 0; k < n; k += detail::kPointLanes) {
       detail::PointLanes p;
-      detail::load_point_lanes(points, nullptr, n, k, &p);
+      detail::load_point_lanes(points, idx, n, k, &p);
       const detail::PointLane d2 = squared_distance(c, p.x, p.y, p.z);
-      for (int j = 0, lanes = detail::valid_lanes(n, k); j < lanes; ++j) {
-        const std::size_t i = k + std::size_t(j);
-        if (d2[j] < surely_in || (d2[j] <= maybe_in && squared_distance(c, i) <= limit)) {
-          out->push_back(static_cast<std::uint32_t>(i));
-        }
-      }
+      for (int j = 0, lanes = detail::valid_lanes(n, k); j < lanes; ++j) visit(k + std::size_t(j), d2[j]);
     }
   }
   /// The distance of point (x, y, z) to circle c in tolerances, squared:
@@ -648,16 +649,18 @@ inline bool algebraic_circle(Span<const Vec3f> pts, Circle3d* out) {
   for (const Vec3f& p : pts) m.add(p);
   const PrincipalAxes pa = principal_axes(m);
   const Vec3d n = pa.normal(), t1 = pa.axes.col(2), t2 = pa.axes.col(1);
-  Mat3d ata = Mat3d::Zero();
-  Vec3d atb = Vec3d::Zero();
+  // The normal equations of rows (x, y, 1) against -(x^2 + y^2): their six
+  // distinct sums, not the 3x3 outer product per point.
+  double sxx = 0, sxy = 0, syy = 0, sx = 0, sy = 0, ssx = 0, ssy = 0, ss = 0;
   for (const Vec3f& p : pts) {
     const Vec3d d = p.cast<double>() - pa.centroid;
-    const double x = d.dot(t1), y = d.dot(t2);
-    const Vec3d row(x, y, 1.0);
-    ata += row * row.transpose();
-    atb -= (x * x + y * y) * row;
+    const double x = d.dot(t1), y = d.dot(t2), s = x * x + y * y;
+    sxx += x * x, sxy += x * y, syy += y * y, sx += x, sy += y;
+    ssx += s * x, ssy += s * y, ss += s;
   }
-  const Vec3d def = ata.ldlt().solve(atb);
+  Mat3d ata;
+  ata << sxx, sxy, sx, sxy, syy, sy, sx, sy, double(pts.size());
+  const Vec3d def = ata.ldlt().solve(Vec3d(-ssx, -ssy, -ss));
   const double cx = -0.5 * def.x(), cy = -0.5 * def.y();
   const double r2 = cx * cx + cy * cy - def.z();
   if (!def.allFinite() || !(r2 > 0)) return false;

@@ -308,11 +308,13 @@ RefinementReport levenberg_marquardt(Problem* prob, std::size_t count, const Ref
     Vec3d g;
     for (; i < count; ++i) {  // every point, or the last of an odd count
       const double r = pr.eval(i, &J, &g);
-      const double sigma = std::sqrt(noise[i].variance(g));
-      const double u = r / sigma;
+      // Through 1 / sigma, as the lanes above: the odd point's terms round
+      // as they would in a lane.
+      const double inv_sigma = 1.0 / std::sqrt(noise[i].variance(g));
+      const double u = r * inv_sigma;
       cost += loss_cost(o.loss, u, o.huber_sigmas);
       if (jtj) {
-        const double w = loss_weight(o.loss, u, o.huber_sigmas) / (sigma * sigma);
+        const double w = loss_weight(o.loss, u, o.huber_sigmas) * (inv_sigma * inv_sigma);
         // The upper triangle only, in fixed-size loops (mirrored below):
         // Eigen's selfadjoint rankUpdate takes a generic path for these
         // sizes and was a fifth of Method I's time.
