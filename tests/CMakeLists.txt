@@ -37,3 +37,27 @@ foreach(module core sensor fit validate ceres cloud detect pcl sim robot refine 
     add_subdirectory(${module})
   endif()
 endforeach()
+
+# Every header outside pcl/ and ceres/ (those need PCL and Ceres) must also
+# compile for the widest x86 target, as a -march=native build on an
+# AVX-512 machine (CPATCH_NATIVE) compiles them: Eigen's packets change
+# width there, and code written against the SSE2 widths can stop compiling
+# (a static_assert on packet sizes did, found at stop 40). Compile only: the
+# object code needs that CPU to run.
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-march=x86-64-v4 CPATCH_HAVE_X86_64_V4)
+if(CPATCH_HAVE_X86_64_V4 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  file(GLOB_RECURSE wide_isa_headers RELATIVE "${PROJECT_SOURCE_DIR}/include" CONFIGURE_DEPENDS
+       "${PROJECT_SOURCE_DIR}/include/cpatch/*.hpp")
+  list(FILTER wide_isa_headers EXCLUDE REGEX "^cpatch/(pcl|ceres)/")
+  set(wide_isa_source "")
+  foreach(header IN LISTS wide_isa_headers)
+    string(APPEND wide_isa_source "#include \"${header}\"\n")
+  endforeach()
+  file(CONFIGURE OUTPUT "${CMAKE_CURRENT_BINARY_DIR}/wide_isa_headers.cpp" CONTENT "${wide_isa_source}")
+  add_library(wide_isa_headers OBJECT "${CMAKE_CURRENT_BINARY_DIR}/wide_isa_headers.cpp")
+  target_link_libraries(wide_isa_headers PRIVATE cpatch::core)
+  set_target_properties(wide_isa_headers PROPERTIES UNITY_BUILD OFF)
+  # -w: Eigen's own AVX-512 code warns (maybe-uninitialized) at -O2.
+  target_compile_options(wide_isa_headers PRIVATE -march=x86-64-v4 -w)
+endif()

@@ -144,16 +144,16 @@ void expect_lanes_equal_scalar(bool visible_half) {
       const std::size_t j = i + std::size_t(lane);
       const double r = scalar_torus_residual<N>(pts[j].cast<double>(), pr.c, pr.n, pr.t1, pr.t2, pr.R, pr.a, &J, &g,
                                                 visible_half);
-      ASSERT_EQ(r2[lane], r) << "point " << j;
-      ASSERT_EQ(r_only[lane], r) << "point " << j;
-      for (int k = 0; k < 3; ++k) ASSERT_EQ(g_only[k][lane], g(k)) << "point " << j << " gradient " << k;
-      for (int k = 0; k < N; ++k) ASSERT_EQ(J2[k][lane], J(k)) << "point " << j << " column " << k;
-      for (int k = 0; k < 3; ++k) ASSERT_EQ(g2[k][lane], g(k)) << "point " << j << " gradient " << k;
+      CPATCH_ASSERT_SAME_ROUNDING(r2[lane], r, pr.a) << "point " << j;
+      CPATCH_ASSERT_SAME_ROUNDING(r_only[lane], r, pr.a) << "point " << j;
+      for (int k = 0; k < 3; ++k) CPATCH_ASSERT_SAME_ROUNDING(g_only[k][lane], g(k), 1.0) << "point " << j << " gradient " << k;
+      for (int k = 0; k < N; ++k) CPATCH_ASSERT_SAME_ROUNDING(J2[k][lane], J(k), 1.0) << "point " << j << " column " << k;
+      for (int k = 0; k < 3; ++k) CPATCH_ASSERT_SAME_ROUNDING(g2[k][lane], g(k), 1.0) << "point " << j << " gradient " << k;
       Eigen::Matrix<double, 1, N> J1;
       Vec3d g1;
-      ASSERT_EQ(pr.eval(j, &J1, &g1), r) << "point " << j;
-      ASSERT_EQ(J1, J) << "point " << j;
-      ASSERT_EQ(g1, g) << "point " << j;
+      CPATCH_ASSERT_SAME_ROUNDING(pr.eval(j, &J1, &g1), r, pr.a) << "point " << j;
+      CPATCH_ASSERT_SAME_ROUNDING_MATRIX(J1, J) << "point " << j;
+      CPATCH_ASSERT_SAME_ROUNDING_MATRIX(g1, g) << "point " << j;
     }
   }
 }
@@ -279,6 +279,55 @@ TEST(RingStatistics, PointsInLanesFlagEachPointAsAlone) {
   EXPECT_NEAR(lateral_tube_radius(reversed, ring), a, 1e-12);
   pts.back() = (ring.centre + 1.3 * ring.radius * t1).cast<float>();  // an odd last point that counts (off the axis)
   EXPECT_NE(lateral_tube_radius(pts, ring), lateral_tube_radius(Span<const Vec3f>(pts.data(), pts.size() - 1), ring));
+}
+
+// ring_statistics skips a step whose points all lie outside the region
+// (its float test): points a few float steps either side of each of the
+// region's bounds, four to a step, get the flags and counts they get in a
+// step beside ring points, which is never skipped.
+TEST(RingStatistics, SkippedStepsLoseNoPoint) {
+  const Circle3d ring{Vec3d(-0.05, 0.04, 1.3), Vec3d(0.2, 0.1, -1).normalized(), 0.11};
+  const double a = 0.02;
+  const RingFit fit{ring, a, {}};
+  const RingTolerances tol;
+  Vec3d t1, t2;
+  detail::tangent_basis(ring.normal, &t1, &t2);
+  const double front = std::max(tol.slab_height, ring.radius + a), outer = ring.radius + a + tol.margin;
+  const Vec3d bounds[] = {{-tol.slab_height, 0.5 * ring.radius, 0},  // (h, rho, which coordinate moves)
+                          {-tol.slab_height, ring.radius, 0},
+                          {front, 0.3 * ring.radius, 0},
+                          {0.0, outer, 1},
+                          {a, outer, 1}};
+  std::vector<Vec3f> pts;
+  for (const Vec3d& b : bounds) {
+    for (int k = -24; k <= 24; ++k) {
+      const double h = b[2] == 0 ? b[0] + k * 2e-8 : b[0], rho = b[2] == 1 ? b[1] + k * 2e-8 : b[1];
+      const double phi = 0.37 * k;
+      pts.push_back((ring.centre + h * ring.normal + rho * (std::cos(phi) * t1 + std::sin(phi) * t2)).cast<float>());
+    }
+  }
+  const Vec3f on_ring = (ring.centre + (ring.radius + a) * t1).cast<float>();  // a ring point: its step is never skipped
+  std::vector<std::uint8_t> flags(pts.size());
+  const RingStatistics all = ring_statistics(pts, fit, tol, flags.data());
+  std::uint8_t ring_flag = 9;
+  const RingStatistics ring_alone = ring_statistics(Span<const Vec3f>(&on_ring, 1), fit, tol, &ring_flag);
+  ASSERT_EQ(ring_flag, 1);
+  std::size_t slab_points = 0, ring_points = 0, hole_points = 0, kinds[3] = {};
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const Vec3f beside[] = {on_ring, pts[i], on_ring, on_ring};
+    std::uint8_t beside_flags[4] = {9, 9, 9, 9};
+    const RingStatistics s = ring_statistics(Span<const Vec3f>(beside, 4), fit, tol, beside_flags);
+    ASSERT_EQ(flags[i], beside_flags[1]) << "point " << i;
+    ++kinds[flags[i]];
+    slab_points += s.slab_points - 3 * ring_alone.slab_points;
+    ring_points += s.ring_points - 3 * ring_alone.ring_points;
+    hole_points += s.hole_points - 3 * ring_alone.hole_points;
+  }
+  EXPECT_EQ(all.slab_points, slab_points);
+  EXPECT_EQ(all.ring_points, ring_points);
+  EXPECT_EQ(all.hole_points, hole_points);
+  EXPECT_GT(kinds[0], 50u);  // both sides of the bounds were tested
+  EXPECT_GT(kinds[2], 50u);
 }
 
 // variance(p, g) skips the unit ray that noise(p) forms: both must give the

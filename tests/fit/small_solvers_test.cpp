@@ -12,6 +12,7 @@
 
 #include "cpatch/fit/quadric_initialisation.hpp"
 #include "cpatch/fit/small_cholesky.hpp"
+#include "support/test_helpers.hpp"
 
 namespace cpatch {
 namespace {
@@ -56,7 +57,7 @@ TEST(SmallCholesky, SolveAndInverseMatchEigensLlt) {
     EXPECT_LE((inv - reference_inverse).norm(), 1e-3 * reference_inverse.norm()) << "trial " << trial;
     Mat6 via_spd_inverse;
     ASSERT_TRUE(spd_inverse(A, via_spd_inverse));
-    EXPECT_EQ(via_spd_inverse, inv);
+    CPATCH_ASSERT_SAME_ROUNDING_MATRIX(via_spd_inverse, inv);
   }
 }
 

@@ -40,3 +40,18 @@ std::string describe(const Patch<S>& p) {
 }
 
 }  // namespace cpatch::testing
+
+// Exact agreement of two paths that evaluate the same expressions (lanes
+// against one point, one call site against another), where the compiler
+// cannot fuse a * b + c into one rounding. Where it can (__FP_FAST_FMA: a
+// -march=native build on an FMA machine, CPATCH_NATIVE) it fuses at each
+// call site by its own choice, so there the two agree to rounding only: a
+// relative 1e-12 of the larger of |b| and `scale`.
+#if defined(__FP_FAST_FMA)
+#define CPATCH_ASSERT_SAME_ROUNDING(a, b, scale) \
+  ASSERT_NEAR(a, b, 1e-12 * std::max(std::abs(double(b)), double(scale)))
+#define CPATCH_ASSERT_SAME_ROUNDING_MATRIX(a, b) ASSERT_TRUE((a).isApprox(b, 1e-12)) << (a) << "\nagainst\n" << (b)
+#else
+#define CPATCH_ASSERT_SAME_ROUNDING(a, b, scale) ASSERT_EQ(a, b)
+#define CPATCH_ASSERT_SAME_ROUNDING_MATRIX(a, b) ASSERT_EQ(a, b)
+#endif

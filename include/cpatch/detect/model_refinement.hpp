@@ -179,8 +179,11 @@ using Lane2 = Eigen::Array2d;
 /// residual's time.
 inline Lane2 select_lt(const Lane2& a, const Lane2& b, const Lane2& then, const Lane2& otherwise) {
   namespace ei = Eigen::internal;
-  using Packet = ei::packet_traits<double>::half;  // two doubles where the target has them
-  constexpr int kStep = int(sizeof(Packet) / sizeof(double));
+  // The packet Eigen itself gives a two-double array: two doubles where
+  // the target has them, else one (packet_traits' `half` is four doubles
+  // under AVX-512).
+  using Packet = ei::find_best_packet<double, 2>::type;
+  constexpr int kStep = ei::unpacket_traits<Packet>::size;
   static_assert(2 % kStep == 0, "a Lane2 holds whole packets");
   Lane2 out;
   for (int i = 0; i < 2; i += kStep) {

@@ -128,6 +128,10 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
   const Vec3f m = c.centre.cast<float>(), n = c.normal.cast<float>();
   const float radius = float(c.radius), tube = float(a);
   const float sigmas = float(tol.noise_sigmas), floor = float(tol.residual_floor);
+  // The region's bounds in float. A float x beyond float(v) is beyond v
+  // (v lies within half a float step of float(v)), so a point skipped
+  // below is one tally would have left.
+  const float below_h = float(-tol.slab_height), above_h = float(front), above_rho = float(outer);
   const std::size_t count = points.size();
   for (std::size_t i = 0; i < count; i += detail::kPointLanes) {
     detail::PointLanes p;
@@ -135,6 +139,13 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
     detail::CircleOffsets o;
     detail::circle_offsets(p, m, n, &o);
     const Lane &h = o.h, &qx = o.qx, &qy = o.qy, &qz = o.qz, &rho = o.rho;
+    // Steps with no point in the region skip the rest (a sixth to a third
+    // of them on plant walls: clusters hold pipes and brackets beside the
+    // ring).
+    if (detail::every_lane_outside(h, below_h, above_h, rho, above_rho)) {
+      if (is_ring) std::fill_n(is_ring + i, detail::valid_lanes(count, i), std::uint8_t(0));
+      continue;
+    }
     const Lane er = rho - radius;
     const Lane dist = (h * h + er * er).sqrt();  // no overflow at these scales
     const Lane e = dist - tube;

@@ -86,6 +86,23 @@ inline int valid_lanes(std::size_t count, std::size_t first) {
   return int(std::min<std::size_t>(kPointLanes, count - first));
 }
 
+/// Whether every lane fails lo <= x <= hi or y <= y_max, in packets
+/// (Eigen 3.4's array comparisons go lane by lane through memory). A NaN
+/// lane fails no comparison, so it is never outside.
+EIGEN_ALWAYS_INLINE bool every_lane_outside(const PointLane& x, float lo, float hi, const PointLane& y, float y_max) {
+  namespace ei = Eigen::internal;
+  using Packet = ei::find_best_packet<float, kPointLanes>::type;  // the packet Eigen gives PointLane
+  constexpr int kStep = ei::unpacket_traits<Packet>::size;
+  static_assert(kPointLanes % kStep == 0, "a PointLane holds whole packets");
+  for (int i = 0; i < kPointLanes; i += kStep) {
+    const Packet px = ei::ploadu<Packet>(x.data() + i), py = ei::ploadu<Packet>(y.data() + i);
+    const Packet outside = ei::por(ei::por(ei::pcmp_lt(px, ei::pset1<Packet>(lo)), ei::pcmp_lt(ei::pset1<Packet>(hi), px)),
+                                   ei::pcmp_lt(ei::pset1<Packet>(y_max), py));
+    if (ei::predux_any(ei::pandnot(ei::ptrue(outside), outside))) return false;
+  }
+  return true;
+}
+
 /// Each lane's offsets from a circle (centre m, unit normal n): h along
 /// the normal, q in its plane, rho = |q| (Vec3d's summation order).
 struct CircleOffsets {
