@@ -19,6 +19,7 @@
 #include "cpatch/detect/dominant_plane.hpp"
 #include "cpatch/detect/grid_clustering.hpp"
 #include "cpatch/detect/plane_segmentation.hpp"
+#include "cpatch/fit/simd_level.hpp"
 #include "cpatch/pcl/pcd_io.hpp"
 #include "detect/valve_evaluation.hpp"
 
@@ -181,6 +182,19 @@ void BM_MethodI_ClusteringAndCircleFit(benchmark::State& state) {
 BENCHMARK(BM_MethodI_ClusteringAndCircleFit)
     ->ArgNames({"plant", "other_models"})
     ->ArgsProduct({{0, 1}, {1, 0}})
+    ->Unit(benchmark::kMillisecond);
+
+/// The same with the SIMD level capped to the build's baseline: the ring
+/// tests' four-lane loop, which a CPU without AVX2 runs (the default
+/// above takes the eight-lane one where the CPU has AVX2).
+void BM_MethodI_ClusteringAndCircleFit_Baseline(benchmark::State& state) {
+  set_simd_level(SimdLevel::kBaseline);
+  BM_MethodI_ClusteringAndCircleFit(state);
+  set_simd_level(SimdLevel::kAvx512);
+}
+BENCHMARK(BM_MethodI_ClusteringAndCircleFit_Baseline)
+    ->ArgNames({"plant", "other_models"})
+    ->Args({1, 0})
     ->Unit(benchmark::kMillisecond);
 
 /// Method I's clustering alone (step 2) on the plane-free masks.

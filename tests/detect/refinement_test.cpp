@@ -5,6 +5,8 @@
 #include "cloud/synthetic_scene.hpp"
 #include "cpatch/detect/cluster_models.hpp"
 #include "cpatch/detect/detail/point_lanes.hpp"
+#include "cpatch/detect/detail/ring_lanes.hpp"
+#include "cpatch/fit/simd_level.hpp"
 #include "support/test_helpers.hpp"
 
 namespace cpatch {
@@ -329,6 +331,90 @@ TEST(RingStatistics, SkippedStepsLoseNoPoint) {
   EXPECT_GT(kinds[0], 50u);  // both sides of the bounds were tested
   EXPECT_GT(kinds[2], 50u);
 }
+
+#if CPATCH_WIDE_KERNELS
+// Where the CPU has AVX2, ring_statistics runs eight points at a time
+// (detail/ring_lanes_avx2.hpp). Capped to the baseline it runs the
+// four-lane loop, and both must give the same flags and statistics bit
+// for bit: rings near and far, noisy points on, around and inside them, a
+// wall behind, and every length of a short last step.
+TEST(RingStatistics, EightLanesEqualFour) {
+  if (detected_simd_level() < SimdLevel::kAvx2) GTEST_SKIP() << "no AVX2 on this CPU";
+  struct Case {
+    Circle3d ring;
+    double tube;
+  };
+  const Case cases[] = {{{Vec3d(0.02, -0.03, 0.7), Vec3d(0.1, -0.2, -1).normalized(), 0.09}, 0.018},
+                        {{Vec3d(-0.3, 0.1, 2.6), Vec3d(0.5, 0.1, -1).normalized(), 0.15}, 0.025},
+                        {{Vec3d(0.0, 0.0, 1.4), Vec3d(0, 0, -1), 0.07}, 0.02}};
+  for (const Case& c : cases) {
+    std::vector<Vec3f> pts = torus_points(c.ring, c.tube, 0.003, 21);
+    Vec3d t1, t2;
+    detail::tangent_basis(c.ring.normal, &t1, &t2);
+    for (int k = 0; k < 300; ++k) {  // spokes, a wall behind, a bar in front, points far off
+      const double s = k / 300.0;
+      pts.push_back((c.ring.centre + 0.6 * c.ring.radius * (s - 0.5) * t1).cast<float>());
+      pts.push_back((c.ring.centre - 0.05 * c.ring.normal + 3 * c.ring.radius * (s - 0.5) * t2).cast<float>());
+      pts.push_back((c.ring.centre + 0.2 * c.ring.normal + c.ring.radius * (s - 0.5) * t1).cast<float>());
+      pts.push_back((c.ring.centre + 0.5 * t2 + s * t1).cast<float>());
+    }
+    pts.push_back(c.ring.centre.cast<float>());  // on the axis
+    const RingFit fit{{c.ring.centre + Vec3d(0.002, -0.001, 0.003), c.ring.normal, c.ring.radius * 0.98}, c.tube, {}};
+    RingTolerances tol;
+    tol.slab_height = 0.04;
+    // The steps' values themselves: every lane of an eight-lane step equals
+    // the four-lane step's lane for that point, bit for bit.
+    detail::RingLaneConstants k;
+    k.centre = fit.circle.centre.cast<float>();
+    k.normal = fit.circle.normal.cast<float>();
+    k.radius = float(fit.circle.radius);
+    k.tube = float(fit.tube_radius);
+    k.sigmas = float(tol.noise_sigmas);
+    k.floor = float(tol.residual_floor);
+    k.sensor = tol.sensor;
+    k.below_h = -0.04f;
+    k.above_h = float(fit.circle.radius + fit.tube_radius);
+    k.above_rho = float(fit.circle.radius + fit.tube_radius + tol.margin);
+    std::size_t compared = 0;
+    for (std::size_t i = 0; i < pts.size(); i += detail::kWideRingLanes) {
+      detail::RingLaneValues wide, four;
+      const bool any = detail::ring_lanes_avx2(pts.data(), pts.size(), i, k, &wide);
+      for (std::size_t half = i; half < std::min(pts.size(), i + detail::kWideRingLanes); half += detail::kPointLanes) {
+        const bool any_four = detail::ring_lanes_four(pts, pts.size(), half, k, &four);
+        if (!any) {
+          ASSERT_FALSE(any_four) << "step " << half;
+        }
+        if (!any || !any_four) continue;
+        for (std::size_t j = 0; j < std::min<std::size_t>(detail::kPointLanes, pts.size() - half); ++j, ++compared) {
+          const std::size_t w = half - i + j;
+          const float got[] = {wide.h[w], wide.qx[w], wide.qy[w], wide.qz[w], wide.rho[w], wide.e[w], wide.tol[w]};
+          const float want[] = {four.h[j], four.qx[j], four.qy[j], four.qz[j], four.rho[j], four.e[j], four.tol[j]};
+          for (int q = 0; q < 7; ++q) ASSERT_EQ(got[q], want[q]) << "point " << half + j << " value " << q;
+        }
+      }
+    }
+    EXPECT_GT(compared, pts.size() / 2);
+    for (std::size_t drop = 0; drop < 8; ++drop) {
+      const Span<const Vec3f> use(pts.data(), pts.size() - drop);
+      std::vector<std::uint8_t> four(use.size(), 9), eight(use.size(), 9);
+      set_simd_level(SimdLevel::kBaseline);
+      const RingStatistics a = ring_statistics(use, fit, tol, four.data());
+      set_simd_level(SimdLevel::kAvx512);
+      const RingStatistics b = ring_statistics(use, fit, tol, eight.data());
+      ASSERT_EQ(four, eight) << use.size() << " points";
+      EXPECT_EQ(a.slab_points, b.slab_points);
+      EXPECT_EQ(a.ring_points, b.ring_points);
+      EXPECT_EQ(a.hole_points, b.hole_points);
+      EXPECT_EQ(a.sectors, b.sectors);
+      EXPECT_EQ(a.hole_ratio, b.hole_ratio);
+      EXPECT_EQ(a.coverage, b.coverage);
+      EXPECT_GT(a.ring_points, 500u);
+      EXPECT_GT(a.hole_points, 50u);
+    }
+  }
+}
+
+#endif  // CPATCH_WIDE_KERNELS
 
 // variance(p, g) skips the unit ray that noise(p) forms: both must give the
 // same variance, along the ray (axial), across it (lateral) and between,

@@ -328,14 +328,13 @@ struct RayCircleModel : PointModelBase {
   /// (range2 = 0) e . x = 0.
   template <typename T>
   EIGEN_ALWAYS_INLINE T squared_distance(const Shape& c, const T& x, const T& y, const T& z) const {
-    using std::sqrt;
     using S = typename detail::LaneScalar<T>::type;
     const S tiny = detail::lane_tiny<T>();
     const Eigen::Matrix<S, 3, 1> m = c.centre.cast<S>(), u = c.normal.cast<S>();
     const T dx = x - m.x(), dy = y - m.y(), dz = z - m.z();
     const T h = (u.x() * dx + u.y() * dy) + u.z() * dz;  // Vec3d's order: (x + y) + z
     const T qx = dx - h * u.x(), qy = dy - h * u.y(), qz = dz - h * u.z();
-    const T rho = sqrt((qx * qx + qy * qy) + qz * qz);
+    const T rho = detail::lane_sqrt((qx * qx + qy * qy) + qz * qz);
     const T to_circle = S(c.radius) / detail::lane_max(rho, tiny);
     const T ex = dx - to_circle * qx, ey = dy - to_circle * qy, ez = dz - to_circle * qz;  // from the circle to the point
     const T range2 = (x * x + y * y) + z * z, e_x = (ex * x + ey * y) + ez * z;

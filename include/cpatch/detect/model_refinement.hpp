@@ -554,7 +554,7 @@ inline double lateral_tube_radius(Span<const Vec3f> points, const Circle3d& circ
     const Lane ax = py * tz - pz * ty, ay = pz * tx - px * tz, az = px * ty - py * tx;
     const Lane across2 = (ax * ax + ay * ay) + az * az;
     const Lane range2 = (px * px + py * py) + pz * pz;
-    const Lane e = (((px - nx) * ax + (py - ny) * ay) + (pz - nz) * az) / across2.sqrt();
+    const Lane e = (((px - nx) * ax + (py - ny) * ay) + (pz - nz) * az) / detail::lane_sqrt(across2);
     for (int j = 0, lanes = detail::valid_lanes(count, i); j < lanes; ++j) {
       if (!(rho[j] > 0)) continue;
       if (!(across2[j] > 0.25f * range2[j])) continue;  // the tube runs within 30 deg of the ray here: no clean silhouette

@@ -33,6 +33,7 @@
 
 #include "cpatch/core/span.hpp"
 #include "cpatch/core/types.hpp"
+#include "cpatch/detect/detail/ring_lanes.hpp"
 #include "cpatch/detect/model_refinement.hpp"
 #include "cpatch/detect/shapes.hpp"
 
@@ -122,45 +123,40 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
       if (rho < hole && h >= -(a + tol_i)) ++s.hole_points;  // behind the ring is seen through the hole
     }
   };
-  // Several points per step in float lanes (detail/point_lanes.hpp), then
-  // the scalar bookkeeping in point order.
-  using Lane = detail::PointLane;
-  const Vec3f m = c.centre.cast<float>(), n = c.normal.cast<float>();
-  const float radius = float(c.radius), tube = float(a);
-  const float sigmas = float(tol.noise_sigmas), floor = float(tol.residual_floor);
+  // A step of points at a time in float lanes (detail/ring_lanes.hpp),
+  // then the scalar bookkeeping in point order. A step with no point in
+  // the region skips the rest (a sixth to a third of them on plant walls:
+  // clusters hold pipes and brackets beside the ring).
+  detail::RingLaneConstants k;
+  k.centre = c.centre.cast<float>();
+  k.normal = c.normal.cast<float>();
+  k.radius = float(c.radius);
+  k.tube = float(a);
+  k.sigmas = float(tol.noise_sigmas);
+  k.floor = float(tol.residual_floor);
+  k.sensor = tol.sensor;
   // The region's bounds in float. A float x beyond float(v) is beyond v
-  // (v lies within half a float step of float(v)), so a point skipped
-  // below is one tally would have left.
-  const float below_h = float(-tol.slab_height), above_h = float(front), above_rho = float(outer);
-  const std::size_t count = points.size();
-  for (std::size_t i = 0; i < count; i += detail::kPointLanes) {
-    detail::PointLanes p;
-    detail::load_point_lanes(points, nullptr, count, i, &p);
-    detail::CircleOffsets o;
-    detail::circle_offsets(p, m, n, &o);
-    const Lane &h = o.h, &qx = o.qx, &qy = o.qy, &qz = o.qz, &rho = o.rho;
-    // Steps with no point in the region skip the rest (a sixth to a third
-    // of them on plant walls: clusters hold pipes and brackets beside the
-    // ring).
-    if (detail::every_lane_outside(h, below_h, above_h, rho, above_rho)) {
-      if (is_ring) std::fill_n(is_ring + i, detail::valid_lanes(count, i), std::uint8_t(0));
+  // (v lies within half a float step of float(v)), so a point skipped is
+  // one tally would have left.
+  k.below_h = float(-tol.slab_height);
+  k.above_h = float(front);
+  k.above_rho = float(outer);
+  const bool wide = detail::wide_ring_lanes();
+  const std::size_t count = points.size(), step = wide ? detail::kWideRingLanes : detail::kPointLanes;
+  for (std::size_t i = 0; i < count; i += step) {
+    const std::size_t lanes = std::min(step, count - i);
+    detail::RingLaneValues v;
+#if CPATCH_WIDE_KERNELS
+    const bool any = wide ? detail::ring_lanes_avx2(points.data(), count, i, k, &v)
+                          : detail::ring_lanes_four(points, count, i, k, &v);
+#else
+    const bool any = detail::ring_lanes_four(points, count, i, k, &v);
+#endif
+    if (!any) {
+      if (is_ring) std::fill_n(is_ring + i, lanes, std::uint8_t(0));
       continue;
     }
-    const Lane er = rho - radius;
-    const Lane dist = (h * h + er * er).sqrt();  // no overflow at these scales
-    const Lane e = dist - tube;
-    // The residual's gradient: from the nearest point of the centre circle
-    // to p. (Without branches: at rho = 0, q = 0; a point exactly on the
-    // centre circle gets g = 0.)
-    const Lane radial = er / rho.max(detail::lane_tiny<Lane>());
-    const Lane safe_dist = dist.max(detail::lane_tiny<Lane>());
-    const Lane gx = (h * n.x() + radial * qx) / safe_dist;
-    const Lane gy = (h * n.y() + radial * qy) / safe_dist;
-    const Lane gz = (h * n.z() + radial * qz) / safe_dist;
-    const Lane tol_i = sigmas * tol.sensor.variance(p.x, p.y, p.z, gx, gy, gz).sqrt() + floor;
-    for (int j = 0, lanes = detail::valid_lanes(count, i); j < lanes; ++j) {
-      tally(i + std::size_t(j), h[j], qx[j], qy[j], qz[j], rho[j], e[j], tol_i[j]);
-    }
+    for (std::size_t j = 0; j < lanes; ++j) tally(i + j, v.h[j], v.qx[j], v.qy[j], v.qz[j], v.rho[j], v.e[j], v.tol[j]);
   }
   if (s.slab_points) s.inlier_fraction = double(s.ring_points) / double(s.slab_points);
   const double band = std::max(a + tol.margin, 1e-6);  // half width of the ring band in projection

@@ -57,6 +57,23 @@ typename LaneScalar<T>::type lane_tiny() {
 constexpr int kPointLanes = 4;
 using PointLane = Eigen::Array<float, kPointLanes, 1>;
 
+/// The square root of each lane, correctly rounded: the value std::sqrt
+/// gives, on every CPU. Eigen's own float sqrt (with EIGEN_FAST_MATH, its
+/// default) is an rsqrtps estimate and one Newton step: 38 % of its results
+/// miss the rounded root by a bit, and the estimate's bits differ between
+/// CPU vendors, so the ring tests' decisions at their edges would too.
+EIGEN_ALWAYS_INLINE PointLane lane_sqrt(const PointLane& x) {
+#if defined(EIGEN_VECTORIZE_SSE)
+  static_assert(kPointLanes == 4, "one SSE register");
+  PointLane out;
+  _mm_storeu_ps(out.data(), _mm_sqrt_ps(_mm_loadu_ps(x.data())));
+  return out;
+#else
+  return x.unaryExpr([](float v) { return std::sqrt(v); });
+#endif
+}
+inline double lane_sqrt(double x) { return std::sqrt(x); }
+
 /// The coordinates of kPointLanes points, one point per lane.
 struct PointLanes {
   PointLane x, y, z;
@@ -114,7 +131,7 @@ EIGEN_ALWAYS_INLINE void circle_offsets(const PointLanes& p, const Vec3f& m, con
   out->qx = dx - out->h * n.x();
   out->qy = dy - out->h * n.y();
   out->qz = dz - out->h * n.z();
-  out->rho = ((out->qx * out->qx + out->qy * out->qy) + out->qz * out->qz).sqrt();
+  out->rho = lane_sqrt((out->qx * out->qx + out->qy * out->qy) + out->qz * out->qz);
 }
 
 }  // namespace detail
