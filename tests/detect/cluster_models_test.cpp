@@ -1,4 +1,5 @@
 #include "cpatch/detect/cluster_models.hpp"
+#include "cpatch/fit/simd_level.hpp"
 
 #include <gtest/gtest.h>
 
@@ -489,6 +490,74 @@ TEST(ClusterModels, RayCircleDistanceSplitsAlongAndAcrossTheRay) {
   EXPECT_TRUE(std::isfinite(m.distance(c, pts.size() - 1)));
   EXPECT_TRUE(std::isfinite(m.distance(c, pts.size() - 2)));
 }
+
+#if CPATCH_WIDE_KERNELS
+// Where the CPU has AVX2, RANSAC scores eight points at a time
+// (detail/ray_circle_lanes.hpp): every score equals the four-lane one bit
+// for bit, through an index and without, for a short last step of every
+// length, with a point on the axis and one at the sensor among them; and
+// count_inliers and the inlier selection agree at both SIMD levels.
+TEST(ClusterModels, RayCircleEightLaneScoresEqualFour) {
+  if (detected_simd_level() < SimdLevel::kAvx2) GTEST_SKIP() << "no AVX2 on this CPU";
+  const Circle3d circles[] = {{Vec3d(0.1, -0.05, 0.6), Vec3d(0.2, 0.1, -1).normalized(), 0.05},
+                              {Vec3d(-0.4, 0.2, 2.8), Vec3d(-0.3, 0.4, -1).normalized(), 0.2}};
+  for (const Circle3d& c : circles) {
+    Vec3d t1, t2;
+    detail::tangent_basis(c.normal, &t1, &t2);
+    detail::SplitMix64 rng(17);
+    std::vector<Vec3f> pts;
+    for (int i = 0; i < 1500; ++i) {
+      const double ang = 2 * kPi<double> * rng.uniform(), off = 0.3 * c.radius;
+      pts.push_back((c.centre + c.radius * (std::cos(ang) * t1 + std::sin(ang) * t2) +
+                     off * Vec3d(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5))
+                        .cast<float>());
+    }
+    pts.push_back(c.centre.cast<float>());
+    pts.push_back(Vec3f::Zero());
+    detail::RayCircleModel m;
+    m.points = pts;
+    m.inv_lateral2 = 1.0 / std::pow(0.05 * c.radius, 2);  // tolerances that split the points
+    m.inv_axial2 = 1.0 / std::pow(0.1 * c.radius, 2);
+    detail::RayCircleLaneConstants k;
+    k.centre = c.centre.cast<float>();
+    k.normal = c.normal.cast<float>();
+    k.radius = float(c.radius);
+    k.inv_lateral2 = float(m.inv_lateral2);
+    k.inv_axial2 = float(m.inv_axial2);
+    std::vector<std::uint32_t> idx(pts.size());
+    for (std::uint32_t i = 0; i < idx.size(); ++i) idx[i] = std::uint32_t((i * 7919u) % idx.size());
+    const std::uint32_t* const indices[] = {nullptr, idx.data()};
+    for (const std::uint32_t* index : indices) {
+      for (std::size_t n = pts.size(); n + 8 > pts.size(); --n) {
+        for (std::size_t first = 0; first < n; first += 8) {
+          float wide[8];
+          detail::ray_circle_scores_avx2(pts, index, n, first, k, wide);
+          for (std::size_t half = first; half < std::min(n, first + 8); half += detail::kPointLanes) {
+            detail::PointLanes p;
+            detail::load_point_lanes(pts, index, n, half, &p);
+            const detail::PointLane four = m.squared_distance(c, p.x, p.y, p.z);
+            for (int j = 0; j < detail::valid_lanes(n, half); ++j) {
+              ASSERT_EQ(wide[half - first + std::size_t(j)], four[j]) << "point " << half + std::size_t(j) << " of " << n;
+            }
+          }
+        }
+      }
+    }
+    for (const double t : {1.0, 1.5, 2.0}) {
+      std::vector<std::uint32_t> four, eight;
+      set_simd_level(SimdLevel::kBaseline);
+      const std::size_t counted_four = m.count_inliers(c, idx.data(), idx.size(), t);
+      m.select_inliers(c, t, &four);
+      set_simd_level(SimdLevel::kAvx512);
+      EXPECT_EQ(m.count_inliers(c, idx.data(), idx.size(), t), counted_four) << t;
+      m.select_inliers(c, t, &eight);
+      EXPECT_EQ(four, eight) << t;
+      EXPECT_GT(counted_four, 100u) << t;
+      EXPECT_LT(counted_four, pts.size() - 100) << t;
+    }
+  }
+}
+#endif  // CPATCH_WIDE_KERNELS
 
 }  // namespace
 }  // namespace cpatch

@@ -378,7 +378,7 @@ TEST(RingStatistics, EightLanesEqualFour) {
     std::size_t compared = 0;
     for (std::size_t i = 0; i < pts.size(); i += detail::kWideRingLanes) {
       detail::RingLaneValues wide, four;
-      const bool any = detail::ring_lanes_avx2(pts.data(), pts.size(), i, k, &wide);
+      const bool any = detail::ring_lanes_avx2(pts, pts.size(), i, k, &wide);
       for (std::size_t half = i; half < std::min(pts.size(), i + detail::kWideRingLanes); half += detail::kPointLanes) {
         const bool any_four = detail::ring_lanes_four(pts, pts.size(), half, k, &four);
         if (!any) {

@@ -59,6 +59,7 @@
 #include "cpatch/cloud/neighbourhood.hpp"
 #include "cpatch/cloud/organized_view.hpp"
 #include "cpatch/cloud/point_moments.hpp"
+#include "cpatch/detect/detail/ray_circle_lanes.hpp"
 #include "cpatch/detect/detect_status.hpp"
 #include "cpatch/detect/dominant_plane.hpp"
 #include "cpatch/detect/grid_clustering.hpp"
@@ -311,10 +312,28 @@ struct RayCircleModel : PointModelBase {
   }
   /// Calls visit(k, score) for k in [0, n): the float squared distance of
   /// point idx[k] (of point k when idx is null), kPointLanes points at a
-  /// time. Inlined with its visitor: it is RANSAC's scoring loop.
+  /// time, or eight where the CPU has AVX2 (detail/ray_circle_lanes.hpp:
+  /// the same scores). Inlined with its visitor: it is RANSAC's scoring loop.
   template <typename Visit>
   EIGEN_ALWAYS_INLINE void for_each_lane_score(const Shape& c, const std::uint32_t* idx, std::size_t n,
                                                Visit&& visit) const {
+#if CPATCH_WIDE_KERNELS
+    if (simd_level() >= SimdLevel::kAvx2) {
+      detail::RayCircleLaneConstants k;
+      k.centre = c.centre.cast<float>();
+      k.normal = c.normal.cast<float>();
+      k.radius = float(c.radius);
+      k.inv_lateral2 = float(inv_lateral2);
+      k.inv_axial2 = float(inv_axial2);
+      constexpr std::size_t kWide = 8;
+      for (std::size_t first = 0; first < n; first += kWide) {
+        float d2[kWide];
+        detail::ray_circle_scores_avx2(points, idx, n, first, k, d2);
+        for (std::size_t j = 0, lanes = std::min(kWide, n - first); j < lanes; ++j) visit(first + j, d2[j]);
+      }
+      return;
+    }
+#endif
     for (std::size_t k = 0; k < n; k += detail::kPointLanes) {
       detail::PointLanes p;
       detail::load_point_lanes(points, idx, n, k, &p);

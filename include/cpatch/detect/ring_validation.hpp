@@ -147,7 +147,7 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
     const std::size_t lanes = std::min(step, count - i);
     detail::RingLaneValues v;
 #if CPATCH_WIDE_KERNELS
-    const bool any = wide ? detail::ring_lanes_avx2(points.data(), count, i, k, &v)
+    const bool any = wide ? detail::ring_lanes_avx2(points, count, i, k, &v)
                           : detail::ring_lanes_four(points, count, i, k, &v);
 #else
     const bool any = detail::ring_lanes_four(points, count, i, k, &v);

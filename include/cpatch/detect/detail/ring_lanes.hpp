@@ -17,13 +17,10 @@
 
 #include "cpatch/core/span.hpp"
 #include "cpatch/core/types.hpp"
+#include "cpatch/detect/detail/avx2_point_lanes.hpp"
 #include "cpatch/detect/detail/point_lanes.hpp"
 #include "cpatch/detect/model_refinement.hpp"
 #include "cpatch/fit/simd_level.hpp"
-
-#if CPATCH_WIDE_KERNELS
-#include <immintrin.h>
-#endif
 
 namespace cpatch {
 namespace detail {
@@ -100,34 +97,15 @@ EIGEN_ALWAYS_INLINE bool ring_lanes_four(Span<const Vec3f> points, std::size_t c
 /// last point, as load_point_lanes does) through the ring arithmetic into
 /// `out`; false, and `out` unwritten, when every lane lies outside the
 /// region. Precondition: first < count.
-__attribute__((target("avx2"))) inline bool ring_lanes_avx2(const Vec3f* points, std::size_t count,
+__attribute__((target("avx2"))) inline bool ring_lanes_avx2(Span<const Vec3f> points, std::size_t count,
                                                             std::size_t first, const RingLaneConstants& k,
                                                             RingLaneValues* out) {
-  const std::size_t last = count - 1;
-  auto at = [&](int j) -> const Vec3f& {
-    const std::size_t i = first + std::size_t(j);
-    return points[i < last ? i : last];
-  };
-  const Vec3f &p0 = at(0), &p1 = at(1), &p2 = at(2), &p3 = at(3), &p4 = at(4), &p5 = at(5), &p6 = at(6), &p7 = at(7);
-  // Built in registers: lanes written through memory and read back as one
-  // vector stall on store forwarding.
-  const __m256 x = _mm256_setr_ps(p0.x(), p1.x(), p2.x(), p3.x(), p4.x(), p5.x(), p6.x(), p7.x());
-  const __m256 y = _mm256_setr_ps(p0.y(), p1.y(), p2.y(), p3.y(), p4.y(), p5.y(), p6.y(), p7.y());
-  const __m256 z = _mm256_setr_ps(p0.z(), p1.z(), p2.z(), p3.z(), p4.z(), p5.z(), p6.z(), p7.z());
-  // (Intrinsics throughout: a lambda would not inherit the target.) Eigen's
-  // a.max(b) is _mm_max_ps(b, a), the lane's own value when either is NaN.
-  const __m256 tiny = _mm256_set1_ps(std::sqrt(std::numeric_limits<float>::min()));  // lane_tiny<PointLane>()
-  // circle_offsets
+  Avx2CircleOffsets o;
+  avx2_circle_offsets(points, nullptr, count, first, k.centre, k.normal, &o);
+  const __m256 &x = o.x, &y = o.y, &z = o.z, &h = o.h, &qx = o.qx, &qy = o.qy, &qz = o.qz, &rho = o.rho;
   const __m256 nx = _mm256_set1_ps(k.normal.x()), ny = _mm256_set1_ps(k.normal.y()), nz = _mm256_set1_ps(k.normal.z());
-  const __m256 dx = _mm256_sub_ps(x, _mm256_set1_ps(k.centre.x()));
-  const __m256 dy = _mm256_sub_ps(y, _mm256_set1_ps(k.centre.y()));
-  const __m256 dz = _mm256_sub_ps(z, _mm256_set1_ps(k.centre.z()));
-  const __m256 h = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(nx, dx), _mm256_mul_ps(ny, dy)), _mm256_mul_ps(nz, dz));
-  const __m256 qx = _mm256_sub_ps(dx, _mm256_mul_ps(h, nx));
-  const __m256 qy = _mm256_sub_ps(dy, _mm256_mul_ps(h, ny));
-  const __m256 qz = _mm256_sub_ps(dz, _mm256_mul_ps(h, nz));
-  const __m256 rho =
-      _mm256_sqrt_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(qx, qx), _mm256_mul_ps(qy, qy)), _mm256_mul_ps(qz, qz)));
+  // Eigen's a.max(b) is _mm_max_ps(b, a), the lane's own value when either is NaN.
+  const __m256 tiny = avx2_tiny();
   // every_lane_outside
   const __m256 outside =
       _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(h, _mm256_set1_ps(k.below_h), _CMP_LT_OQ),
