@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
 #include "cloud/synthetic_scene.hpp"
 #include "cpatch/detect/cluster_models.hpp"
 #include "cpatch/detect/detail/point_lanes.hpp"
@@ -205,6 +209,27 @@ TEST(RefineTorus, OddAndEvenPointCounts) {
     EXPECT_NEAR(f->tube_radius, 0.02, 0.002);
   }
   EXPECT_LT((odd.circle.centre - even.circle.centre).norm(), 1e-3);
+}
+
+// The lanes' square roots are std::sqrt's, correctly rounded, not
+// Eigen's float estimate (a third of whose results miss by a bit), from
+// denormals to large values, with 0 and infinity.
+TEST(PointLanes, SquareRootsAreCorrectlyRounded) {
+  std::size_t checked = 0;
+  // Among the denormals a relative step rounds back to v: take at least
+  // the next float.
+  for (float v = std::numeric_limits<float>::denorm_min(); v < 1e30f;
+       v = std::max(v * 1.0009f, std::nextafter(v, 1e38f)), ++checked) {
+    const detail::PointLane x(v, std::nextafter(v, 1e38f), 0.37f * v, 3.1f * v);
+    const detail::PointLane r = detail::lane_sqrt(x);
+    for (int j = 0; j < 4; ++j) ASSERT_EQ(r[j], std::sqrt(x[j])) << x[j];
+  }
+  EXPECT_GT(checked, 100000u);
+  const detail::PointLane edge = detail::lane_sqrt(detail::PointLane(0.0f, -0.0f, std::numeric_limits<float>::infinity(), 4.0f));
+  EXPECT_EQ(edge[0], 0.0f);
+  EXPECT_TRUE(std::signbit(edge[1]));
+  EXPECT_EQ(edge[2], std::numeric_limits<float>::infinity());
+  EXPECT_EQ(edge[3], 2.0f);
 }
 
 // The lanes of a step hold its points in order, through an index list or

@@ -318,7 +318,7 @@ struct RayCircleModel : PointModelBase {
   EIGEN_ALWAYS_INLINE void for_each_lane_score(const Shape& c, const std::uint32_t* idx, std::size_t n,
                                                Visit&& visit) const {
 #if CPATCH_WIDE_KERNELS
-    if (simd_level() >= SimdLevel::kAvx2) {
+    if (detail::avx2_point_lanes()) {
       detail::RayCircleLaneConstants k;
       k.centre = c.centre.cast<float>();
       k.normal = c.normal.cast<float>();

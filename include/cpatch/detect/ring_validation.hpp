@@ -104,7 +104,7 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
   detail::tangent_basis(c.normal, &t1, &t2);
   auto& sectors = s.sectors;
   // The tests of one point from its offsets (the scalar bookkeeping after
-  // the arithmetic, which runs kPointLanes points at a time below).
+  // the arithmetic, which runs a step of points at a time below).
   auto tally = [&](std::size_t i, double h, double qx, double qy, double qz, double rho, double e, double tol_i) {
     if (is_ring) is_ring[i] = 0;
     if (h < -tol.slab_height || h > front || rho > outer) return;
@@ -141,7 +141,7 @@ inline RingStatistics ring_statistics(Span<const Vec3f> points, const RingFit& r
   k.below_h = float(-tol.slab_height);
   k.above_h = float(front);
   k.above_rho = float(outer);
-  const bool wide = detail::wide_ring_lanes();
+  const bool wide = detail::avx2_point_lanes();
   const std::size_t count = points.size(), step = wide ? detail::kWideRingLanes : detail::kPointLanes;
   for (std::size_t i = 0; i < count; i += step) {
     const std::size_t lanes = std::min(step, count - i);

@@ -16,6 +16,23 @@
 #include "cpatch/core/types.hpp"
 #include "cpatch/fit/simd_level.hpp"
 
+namespace cpatch {
+namespace detail {
+
+/// Whether Method I's eight-lane steps run here: the fit's AVX2 level
+/// (AVX2 with FMA; the steps use AVX2 alone) detected and not capped by
+/// set_simd_level.
+inline bool avx2_point_lanes() {
+#if CPATCH_WIDE_KERNELS
+  return simd_level() >= SimdLevel::kAvx2;
+#else
+  return false;
+#endif
+}
+
+}  // namespace detail
+}  // namespace cpatch
+
 #if CPATCH_WIDE_KERNELS
 #include <immintrin.h>
 

@@ -46,16 +46,6 @@ struct RingLaneValues {
   float rho[kWideRingLanes], e[kWideRingLanes], tol[kWideRingLanes];
 };
 
-/// Whether the wide loop runs here: AVX2 detected and not capped by
-/// set_simd_level.
-inline bool wide_ring_lanes() {
-#if CPATCH_WIDE_KERNELS
-  return simd_level() >= SimdLevel::kAvx2;
-#else
-  return false;
-#endif
-}
-
 /// Points first .. first + 3 of `points` (a short last step repeats its
 /// last point) through the ring arithmetic into `out`; false, and `out`
 /// unwritten, when every lane lies outside the region. Precondition:
