@@ -3,9 +3,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <utility>
 #include <variant>
+#include <vector>
 
 #include "cloud/synthetic_scene.hpp"
 #include "detect/valve_evaluation.hpp"
@@ -344,6 +347,94 @@ TEST(ClusterModels, BadInput) {
 // Method I's tolerances there and with most points placed within half a
 // percent of the threshold, for every length of a short last step. The
 // float scores stay well inside the band that sends a point to double.
+// The runs of a sorted index list inside a pixel window are exactly the
+// indices whose pixel lies in it, in order, for windows at the image's
+// edges, inside it, one pixel wide, beyond it and empty.
+TEST(WindowRuns, VisitExactlyTheIndicesInTheWindow) {
+  const std::size_t width = 37, height = 23;
+  detail::SplitMix64 rng(5);
+  for (const double density : {0.02, 0.3, 1.0}) {
+    std::vector<std::uint32_t> sorted;
+    for (std::uint32_t i = 0; i < width * height; ++i) {
+      if (rng.uniform() < density) sorted.push_back(i);
+    }
+    std::vector<PixelWindow> windows = {{0, 36, 0, 22}, {5, 5, 3, 19}, {30, 36, 21, 22}, {10, 20, 0, 0},
+                                        {0, 3, 7, 7},   {4, 3, 0, 22}, {0, 36, 9, 8}};
+    for (int k = 0; k < 200; ++k) {
+      const int u0 = int(rng.below(37)), v0 = int(rng.below(23));
+      windows.push_back({u0, u0 + int(rng.below(std::uint32_t(37 - u0))), v0, v0 + int(rng.below(std::uint32_t(23 - v0)))});
+    }
+    for (const PixelWindow& w : windows) {
+      std::vector<std::uint32_t> want, got;
+      for (std::uint32_t i : sorted) {
+        const int u = int(i % width), v = int(i / width);
+        if (u >= w.u0 && u <= w.u1 && v >= w.v0 && v <= w.v1) want.push_back(i);
+      }
+      std::size_t last_end = 0;
+      detail::for_each_window_run(sorted, width, w, [&](std::size_t first, std::size_t last) {
+        ASSERT_LT(first, last);
+        ASSERT_GE(first, last_end);  // runs in order, not overlapping
+        last_end = last;
+        got.insert(got.end(), sorted.begin() + std::ptrdiff_t(first), sorted.begin() + std::ptrdiff_t(last));
+      });
+      ASSERT_EQ(got, want) << "density " << density << " window u " << w.u0 << ".." << w.u1 << " v " << w.v0 << ".."
+                           << w.v1;
+    }
+  }
+}
+
+// The windowed slab gather (gather_slab over the clusters' runs inside the
+// projected window of the ring's region) gathers what a scan of every point
+// gathers, in the same order, for the valves found on plant walls and for
+// rings off them (larger, smaller, moved, tilted).
+TEST(ClusterModels, WindowedSlabEqualsTheFullScan) {
+  const ClusterModelOptions o;
+  std::size_t gathered = 0, in_windows = 0, cluster_points = 0;
+  for (int view : {2, 9, 22, 31, 44}) {
+    const testing::ValveFrame f = testing::experiment_frame(view, sim::ExperimentScenes::kPlantWall);
+    ASSERT_TRUE(f.ok) << f.message;
+    const OrganizedView v = OrganizedView::of(f.cloud);
+    ClusterModelsWorkspace ws;
+    ClusterModelsResult out;
+    ASSERT_TRUE(detail::cluster_models_planes(v, o, &ws, &out)) << out.message;
+    detail::cluster_models_fit(v, o, &ws, &out);
+    ASSERT_TRUE(ws.grid_projects) << "view " << view;
+    ASSERT_FALSE(out.valves.empty()) << "view " << view;
+    ws.claimed.assign(v.size(), 0);
+    std::vector<RingFit> rings;
+    for (const ValveDetection& d : out.valves) {
+      const RingFit r{d.ring, d.tube_radius, d.fit};
+      rings.push_back(r);
+      RingFit larger = r, smaller = r, moved = r, tilted = r;
+      larger.circle.radius *= 1.6;
+      smaller.circle.radius *= 0.6;
+      moved.circle.centre += Vec3d(0.7, -0.4, 0.2) * r.circle.radius;
+      tilted.circle.normal = (r.circle.normal + Vec3d(0.6, 0.3, 0)).normalized();
+      rings.insert(rings.end(), {larger, smaller, moved, tilted});
+    }
+    for (const RingFit& ring : rings) {
+      const RingTolerances tol = detail::ring_tolerances(o, ring.circle.centre.z(), ring.tube_radius, ws.focal_px);
+      ws.grid_projects = true;
+      detail::gather_slab(v, out.clusters, ring, tol, &ws);
+      const std::vector<Vec3f> windowed = ws.expanded;
+      const std::vector<std::uint32_t> windowed_grid = ws.expanded_grid;
+      ws.grid_projects = false;
+      detail::gather_slab(v, out.clusters, ring, tol, &ws);
+      EXPECT_EQ(windowed_grid, ws.expanded_grid) << "view " << view;
+      EXPECT_TRUE(windowed == ws.expanded) << "view " << view;
+      gathered += ws.expanded.size();
+      const PixelWindow w = detail::padded_ball_window(ws, ring.circle.centre, detail::ring_region_reach(ring, tol));
+      for (std::size_t k = 0; k < out.clusters.size(); ++k) {
+        cluster_points += out.clusters.cluster_size(k);
+        detail::for_each_window_run(out.clusters.cluster(k), ws.width, w,
+                                    [&](std::size_t first, std::size_t last) { in_windows += last - first; });
+      }
+    }
+  }
+  EXPECT_GT(gathered, 10000u);
+  EXPECT_LT(in_windows, cluster_points / 5);  // the windows leave most points out
+}
+
 TEST(ClusterModels, RayCircleInlierSelectionIsTheDoubleOne) {
   detail::SplitMix64 rng(11);
   for (const double z : {0.5, 1.2, 2.0, 3.0}) {

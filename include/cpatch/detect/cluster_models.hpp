@@ -417,6 +417,10 @@ struct ClusterModelsWorkspace {
   double point_scale = 1.0;           ///< cluster points per point of ws->points (a subset of a large cluster)
   double focal_px = 525.0;            ///< of the current frame
   PinholeIntrinsics intrinsics;       ///< of the current frame (given or estimated)
+  /// Whether every grid point projects within a pixel of its own under
+  /// `intrinsics` (given, or estimated to within kWindowedRmsPx), so that a
+  /// ball's points lie in its projected window (detail::for_each_window_run).
+  bool grid_projects = false;
   const OrganizedView* view = nullptr;  ///< the current frame
 };
 

@@ -90,8 +90,79 @@ inline double split_arc_density(const ClusterModelOptions& o, double coverage) {
   return o.min_coverage > 0 ? o.min_ring_density * std::min(1.0, coverage / o.min_coverage) : o.min_ring_density;
 }
 
+/// Pixels added on every side of a projected window where the grid's
+/// points may sit up to about a pixel off their own (estimated intrinsics).
+constexpr int kWindowPadPx = 2;
+/// The largest RMS reprojection error of estimated intrinsics under which
+/// the windows are used (ClusterModelsWorkspace::grid_projects) [px].
+constexpr double kWindowedRmsPx = 0.25;
+
+/// The pixel window, padded by kWindowPadPx, that holds every grid point
+/// within `radius` of `centre` (when ws->grid_projects).
+inline PixelWindow padded_ball_window(const ClusterModelsWorkspace& ws, const Vec3d& centre, double radius) {
+  // The float centre lies within float rounding of the double one.
+  const float r = float(radius + 1e-6 * (1.0 + centre.norm()));
+  PixelWindow w = projected_ball_window(ws.intrinsics, centre.cast<float>(), r);
+  if (w.empty()) return w;
+  const int last_u = ws.intrinsics.width - 1, last_v = ws.intrinsics.height - 1;
+  w.u0 = std::max(0, w.u0 - kWindowPadPx);
+  w.v0 = std::max(0, w.v0 - kWindowPadPx);
+  w.u1 = std::min(last_u, w.u1 + kWindowPadPx);
+  w.v1 = std::min(last_v, w.v1 + kWindowPadPx);
+  return w;
+}
+
+/// The first element of the ascending range [at, end) that is not below x
+/// (kAbove: that is above x), found by doubling steps from `at`, then
+/// bisection: O(log distance), for searches that move forward a little.
+template <bool kAbove>
+const std::uint32_t* gallop(const std::uint32_t* at, const std::uint32_t* end, std::uint32_t x) {
+  auto before = [x](std::uint32_t e) { return kAbove ? e <= x : e < x; };
+  if (at == end || !before(*at)) return at;
+  const std::size_t n = std::size_t(end - at);
+  std::size_t passed = 0, step = 1;  // at[passed] lies before x
+  while (step < n && before(at[step])) {
+    passed = step;
+    step *= 2;
+  }
+  const std::uint32_t* lo = at + passed + 1;
+  const std::uint32_t* hi = at + std::min(step, n);
+  return kAbove ? std::upper_bound(lo, hi, x) : std::lower_bound(lo, hi, x);
+}
+
+/// Calls f(first, last) for each run [first, last) of `sorted` (grid indices
+/// in ascending order, rows of `width` pixels) inside window `w`, row by
+/// row: galloping searches over a cluster's indices, so the points outside
+/// the window cost next to nothing (a pipe cluster beside a ring holds
+/// thousands).
+template <typename F>
+void for_each_window_run(Span<const std::uint32_t> sorted, std::size_t width, const PixelWindow& w, F f) {
+  if (w.empty()) return;
+  const std::uint32_t* const begin = sorted.data();
+  const std::uint32_t* const end = begin + sorted.size();
+  const std::uint32_t* at = begin;
+  for (std::size_t v = std::size_t(w.v0); v <= std::size_t(w.v1) && at != end;) {
+    const std::size_t row = v * width;
+    at = gallop<false>(at, end, std::uint32_t(row + std::size_t(w.u0)));
+    if (at == end) break;
+    const std::uint32_t* stop = gallop<true>(at, end, std::uint32_t(row + std::size_t(w.u1)));
+    if (stop != at) f(std::size_t(at - begin), std::size_t(stop - begin));
+    at = stop;
+    // On to the next row holding a point (rows between hold none).
+    v = std::max(v + 1, at == end ? v + 1 : std::size_t(*at) / width);
+  }
+}
+
+/// The radius about a ring's centre that holds its region (ring_statistics'
+/// slab: out to the ring's outer edge, from slab_height behind the plane to
+/// `front` ahead of it).
+inline double ring_region_reach(const RingFit& ring, const RingTolerances& tol) {
+  const double a = std::max(ring.tube_radius, 0.0), r = ring.circle.radius;
+  return std::hypot(std::max(tol.slab_height, r + a), r + a + tol.margin);
+}
+
 /// Unclaimed points of every cluster near `ring` that lie in its slab, into
-/// ws->expanded / ws->expanded_grid.
+/// ws->expanded / ws->expanded_grid, in cluster order and grid order within.
 inline void gather_slab(const OrganizedView& view, const GridClusters& clusters, const RingFit& ring,
                         const RingTolerances& tol, ClusterModelsWorkspace* ws) {
   ws->expanded.clear();
@@ -101,16 +172,27 @@ inline void gather_slab(const OrganizedView& view, const GridClusters& clusters,
   const double front = std::max(tol.slab_height, c.radius + ring.tube_radius);  // as ring_statistics
   const float reach = float(outer + front);
   const Vec3f lo = c.centre.cast<float>() - Vec3f::Constant(reach), hi = c.centre.cast<float>() + Vec3f::Constant(reach);
+  auto take = [&](std::uint32_t i) {
+    if (ws->claimed[i]) return;
+    const Vec3d d = Vec3f(view.point(i)).cast<double>() - c.centre;
+    const double h = c.normal.dot(d);
+    if (h < -tol.slab_height || h > front || (d - h * c.normal).norm() > outer) return;
+    ws->expanded.emplace_back(view.point(i));
+    ws->expanded_grid.push_back(i);
+  };
+  // The slab lies in the window of the region's ball: on plant walls the
+  // clusters near a ring are mostly pipe and bracket outside it.
+  const PixelWindow window = ws->grid_projects ? padded_ball_window(*ws, c.centre, ring_region_reach(ring, tol)) : PixelWindow{};
   for (std::size_t k = 0; k < clusters.size(); ++k) {
     if ((ws->box_lo[k].array() > hi.array()).any() || (ws->box_hi[k].array() < lo.array()).any()) continue;
-    for (std::uint32_t i : clusters.cluster(k)) {
-      if (ws->claimed[i]) continue;
-      const Vec3d d = Vec3f(view.point(i)).cast<double>() - c.centre;
-      const double h = c.normal.dot(d);
-      if (h < -tol.slab_height || h > front || (d - h * c.normal).norm() > outer) continue;
-      ws->expanded.emplace_back(view.point(i));
-      ws->expanded_grid.push_back(i);
+    const Span<const std::uint32_t> idx = clusters.cluster(k);
+    if (!ws->grid_projects) {
+      for (std::uint32_t i : idx) take(i);
+      continue;
     }
+    for_each_window_run(idx, ws->width, window, [&](std::size_t first, std::size_t last) {
+      for (std::size_t j = first; j < last; ++j) take(idx[j]);
+    });
   }
 }
 
@@ -795,11 +877,13 @@ inline bool cluster_models_planes(const OrganizedView& view, const ClusterModelO
 inline void cluster_models_intrinsics(const OrganizedView& view, ClusterModelsWorkspace* ws) {
   if (view.has_intrinsics()) {
     ws->intrinsics = view.intrinsics();
+    ws->grid_projects = ws->intrinsics.width == view.width() && ws->intrinsics.height == view.height();
   } else {
     const IntrinsicsEstimate k = estimate_intrinsics(view);
     ws->intrinsics = k.ok() ? k.intrinsics : PinholeIntrinsics::kinect_vga();
     ws->intrinsics.width = view.width();
     ws->intrinsics.height = view.height();
+    ws->grid_projects = k.ok() && k.rms_error_px <= kWindowedRmsPx;
   }
   ws->focal_px = ws->intrinsics.fx;
   ws->view = &view;
