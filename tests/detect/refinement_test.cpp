@@ -4,12 +4,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "cloud/synthetic_scene.hpp"
 #include "cpatch/detect/cluster_models.hpp"
 #include "cpatch/detect/detail/point_lanes.hpp"
 #include "cpatch/detect/detail/ring_lanes.hpp"
+#include "cpatch/detect/detail/tube_lanes.hpp"
 #include "cpatch/fit/simd_level.hpp"
 #include "support/test_helpers.hpp"
 
@@ -436,6 +439,53 @@ TEST(RingStatistics, EightLanesEqualFour) {
       EXPECT_GT(a.ring_points, 500u);
       EXPECT_GT(a.hole_points, 50u);
     }
+  }
+}
+
+// The tube estimate's eight-lane steps: every value equals the four-lane
+// step's for that point bit for bit (NaN where it is NaN: a point on the
+// axis), for every short last step, so lateral_tube_radius returns the
+// same double at both SIMD levels.
+TEST(LateralTubeRadius, EightLanesEqualFour) {
+  if (detected_simd_level() < SimdLevel::kAvx2) GTEST_SKIP() << "no AVX2 on this CPU";
+  const Circle3d rings[] = {{Vec3d(0.02, -0.03, 0.7), Vec3d(0.1, -0.2, -1).normalized(), 0.09},
+                            {Vec3d(-0.3, 0.1, 2.6), Vec3d(0.5, 0.1, -1).normalized(), 0.15},
+                            {Vec3d(0.4, -0.2, 1.4), Vec3d(0.9, 0, -0.4).normalized(), 0.07}};  // seen edge-on
+  auto bits = [](float x) {
+    std::uint32_t b;
+    std::memcpy(&b, &x, sizeof b);
+    return b;
+  };
+  for (const Circle3d& ring : rings) {
+    std::vector<Vec3f> pts = torus_points(ring, 0.02, 0.003, 33);
+    pts.push_back(ring.centre.cast<float>());  // on the axis: rho = 0
+    const Circle3d fit{ring.centre + Vec3d(0.002, -0.001, 0.003), ring.normal, ring.radius * 0.98};
+    const Vec3f c = fit.centre.cast<float>(), n = fit.normal.cast<float>();
+    const float radius = float(fit.radius);
+    std::size_t compared = 0;
+    for (std::size_t drop = 0; drop < 8; ++drop) {
+      const std::size_t count = pts.size() - drop;
+      for (std::size_t i = 0; i < count; i += detail::kWideTubeLanes) {
+        detail::TubeLaneValues wide, four;
+        detail::tube_lanes_avx2(pts, count, i, c, n, radius, &wide);
+        for (std::size_t half = i; half < std::min(count, i + detail::kWideTubeLanes); half += detail::kPointLanes) {
+          detail::tube_lanes_four(pts, count, half, c, n, radius, &four);
+          for (std::size_t j = 0; j < std::min<std::size_t>(detail::kPointLanes, count - half); ++j, ++compared) {
+            const std::size_t w = half - i + j;
+            const float got[] = {wide.qx[w], wide.qy[w], wide.qz[w], wide.rho[w], wide.e[w], wide.across2[w], wide.range2[w]};
+            const float want[] = {four.qx[j], four.qy[j], four.qz[j], four.rho[j], four.e[j], four.across2[j], four.range2[j]};
+            for (int q = 0; q < 7; ++q) ASSERT_EQ(bits(got[q]), bits(want[q])) << "point " << half + j << " value " << q;
+          }
+        }
+      }
+      const Span<const Vec3f> use(pts.data(), count);
+      set_simd_level(SimdLevel::kBaseline);
+      const double a = lateral_tube_radius(use, fit);
+      set_simd_level(SimdLevel::kAvx512);
+      EXPECT_EQ(lateral_tube_radius(use, fit), a) << count << " points";
+      EXPECT_GT(a, 0.01);
+    }
+    EXPECT_GT(compared, 8 * (pts.size() - 8));
   }
 }
 

@@ -30,6 +30,7 @@
 #include "cpatch/core/span.hpp"
 #include "cpatch/core/types.hpp"
 #include "cpatch/detect/detail/point_lanes.hpp"
+#include "cpatch/detect/detail/tube_lanes.hpp"
 #include "cpatch/detect/shapes.hpp"
 #include "cpatch/fit/fit_options.hpp"  // RobustLoss, shared with the patch fit
 
@@ -532,36 +533,27 @@ inline double lateral_tube_radius(Span<const Vec3f> points, const Circle3d& circ
   double sum[kSectors] = {}, sum2[kSectors] = {}, count_in[kSectors] = {};
   Vec3d t1, t2;
   detail::tangent_basis(circle.normal, &t1, &t2);
-  // Several points per step in float lanes (detail/point_lanes.hpp: the
+  // A step of points at a time in float lanes (detail/tube_lanes.hpp: the
   // offsets are millimetres), then the sector sums in double and in point order.
-  using Lane = detail::PointLane;
   const Vec3f c = circle.centre.cast<float>(), n = circle.normal.cast<float>();
   const float radius = float(circle.radius);
-  const std::size_t count = points.size();
-  for (std::size_t i = 0; i < count; i += detail::kPointLanes) {
-    detail::PointLanes p;
-    detail::load_point_lanes(points, nullptr, count, i, &p);
-    detail::CircleOffsets o;
-    detail::circle_offsets(p, c, n, &o);
-    const Lane &px = p.x, &py = p.y, &pz = p.z, &qx = o.qx, &qy = o.qy, &qz = o.qz, &rho = o.rho;
-    const Lane inv_rho = 1.0f / rho;
-    const Lane to_nearest = radius * inv_rho;
-    const Lane nx = c.x() + to_nearest * qx, ny = c.y() + to_nearest * qy, nz = c.z() + to_nearest * qz;
-    const Lane ux = qx * inv_rho, uy = qy * inv_rho, uz = qz * inv_rho;
-    const Lane tx = n.y() * uz - n.z() * uy, ty = n.z() * ux - n.x() * uz, tz = n.x() * uy - n.y() * ux;
-    // across = p x tangent / |p|, unit after dividing by its norm: one
-    // square root where normalising p and then `across` took two.
-    const Lane ax = py * tz - pz * ty, ay = pz * tx - px * tz, az = px * ty - py * tx;
-    const Lane across2 = (ax * ax + ay * ay) + az * az;
-    const Lane range2 = (px * px + py * py) + pz * pz;
-    const Lane e = (((px - nx) * ax + (py - ny) * ay) + (pz - nz) * az) / detail::lane_sqrt(across2);
-    for (int j = 0, lanes = detail::valid_lanes(count, i); j < lanes; ++j) {
-      if (!(rho[j] > 0)) continue;
-      if (!(across2[j] > 0.25f * range2[j])) continue;  // the tube runs within 30 deg of the ray here: no clean silhouette
-      const double along_t1 = (qx[j] * t1.x() + qy[j] * t1.y()) + qz[j] * t1.z();
-      const double along_t2 = (qx[j] * t2.x() + qy[j] * t2.y()) + qz[j] * t2.z();
+  const bool wide = detail::avx2_point_lanes();
+  const std::size_t count = points.size(), step = wide ? detail::kWideTubeLanes : detail::kPointLanes;
+  for (std::size_t i = 0; i < count; i += step) {
+    detail::TubeLaneValues v;
+#if CPATCH_WIDE_KERNELS
+    if (wide) detail::tube_lanes_avx2(points, count, i, c, n, radius, &v);
+    else detail::tube_lanes_four(points, count, i, c, n, radius, &v);
+#else
+    detail::tube_lanes_four(points, count, i, c, n, radius, &v);
+#endif
+    for (std::size_t j = 0, lanes = std::min(step, count - i); j < lanes; ++j) {
+      if (!(v.rho[j] > 0)) continue;
+      if (!(v.across2[j] > 0.25f * v.range2[j])) continue;  // the tube runs within 30 deg of the ray here: no clean silhouette
+      const double along_t1 = (v.qx[j] * t1.x() + v.qy[j] * t1.y()) + v.qz[j] * t1.z();
+      const double along_t2 = (v.qx[j] * t2.x() + v.qy[j] * t2.y()) + v.qz[j] * t2.z();
       const int k = detail::angle_sector<kSectors / 4>(along_t2, along_t1);
-      const double offset = e[j];
+      const double offset = v.e[j];
       sum[k] += offset;
       sum2[k] += offset * offset;
       count_in[k] += 1;
