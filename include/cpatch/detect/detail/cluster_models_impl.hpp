@@ -17,21 +17,34 @@ namespace detail {
 /// point counts.
 inline void gather_cluster(const OrganizedView& view, const GridClusters& clusters, std::size_t k,
                            ClusterModelsWorkspace* ws, std::size_t limit = 0, std::uint64_t seed = 1) {
-  ws->points.clear();
-  ws->grid.clear();
-  std::size_t unclaimed = 0;
-  for (std::uint32_t i : clusters.cluster(k)) unclaimed += !ws->claimed.empty() && ws->claimed[i] ? 0 : 1;
+  // Locals and preallocated outputs, not ws's members and push_back per
+  // point: the stores would make the compiler reload them every point.
+  const Span<const std::uint32_t> members = clusters.cluster(k);
+  const std::uint8_t* const claimed = ws->claimed.empty() ? nullptr : ws->claimed.data();
+  std::size_t unclaimed = members.size();
+  if (claimed) {
+    for (std::uint32_t i : members) unclaimed -= claimed[i] != 0 ? 1 : 0;
+  }
   const bool all = limit == 0 || unclaimed <= limit;
   // Keep a point when a 32-bit draw falls below limit / unclaimed of 2^32.
   const auto keep_below = all ? 0 : std::uint64_t((double(limit) / double(unclaimed)) * 4294967296.0);
   SplitMix64 rng(seed);
-  for (std::uint32_t i : clusters.cluster(k)) {
-    if (!ws->claimed.empty() && ws->claimed[i]) continue;
+  ws->points.resize(unclaimed);
+  ws->grid.resize(unclaimed);
+  Vec3f* const points = ws->points.data();
+  std::uint32_t* const grid = ws->grid.data();
+  const float* const xyz = view.raw(0);
+  const std::size_t stride = view.stride();
+  std::size_t kept = 0;
+  for (std::uint32_t i : members) {
+    if (claimed && claimed[i]) continue;
     if (!all && (rng.next() >> 32) >= keep_below) continue;
-    ws->points.emplace_back(view.point(i));
-    ws->grid.push_back(i);
+    points[kept] = Eigen::Map<const Vec3f>(xyz + std::size_t(i) * stride);
+    grid[kept++] = i;
   }
-  ws->point_scale = ws->points.empty() ? 1.0 : double(unclaimed) / double(ws->points.size());
+  ws->points.resize(kept);
+  ws->grid.resize(kept);
+  ws->point_scale = kept == 0 ? 1.0 : double(unclaimed) / double(kept);
 }
 
 /// Ring statistics measured on a subset standing for `scale` times as many
